@@ -1,0 +1,121 @@
+cmake_minimum_required(VERSION 3.22)
+project(polychrome VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(POLYCHROME_WERROR "Treat warnings as errors" OFF)
+option(POLYCHROME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(POLYCHROME_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(POLYCHROME_TESTS "Build the tests" ON)
+option(POLYCHROME_BENCH "Build the benchmark" ON)
+option(POLYCHROME_SERVER "Build the HTTP server (polychrome serve)" ON)
+option(POLYCHROME_RENDER "Build offscreen rendering (polychrome render, OSMesa)" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# ---------------------------------------------------------------- dependencies
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(fmt REQUIRED CONFIG)
+find_package(TBB REQUIRED CONFIG)
+find_package(nanoflann REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+# Debian's SuiteSparse 5.12 ships no CMake config: find CHOLMOD and UMFPACK by hand.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(lib cholmod umfpack amd camd colamd ccolamd suitesparseconfig)
+  find_library(SUITESPARSE_${lib}_LIBRARY NAMES ${lib} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
+endforeach()
+add_library(polychrome_suitesparse INTERFACE)
+target_include_directories(polychrome_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(polychrome_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
+
+# ---------------------------------------------------------------- warnings / sanitizers
+add_library(polychrome_flags INTERFACE)
+target_compile_options(polychrome_flags INTERFACE -Wall -Wextra)
+if(POLYCHROME_WERROR)
+  target_compile_options(polychrome_flags INTERFACE -Werror)
+endif()
+if(POLYCHROME_SANITIZE)
+  target_compile_options(polychrome_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(polychrome_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------- core library
+# One folder per pipeline stage: io → geometry → descriptors → field → propagation.
+file(GLOB_RECURSE POLYCHROME_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(polychrome_core STATIC ${POLYCHROME_CORE_SOURCES})
+target_include_directories(polychrome_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(polychrome_core
+  PUBLIC Eigen3::Eigen polychrome_flags
+  PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads)
+target_compile_definitions(polychrome_core PUBLIC EIGEN_MPL2_ONLY)
+
+# ---------------------------------------------------------------- offscreen rendering
+if(POLYCHROME_RENDER)
+  pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+  find_package(PNG)
+  if(OSMESA_FOUND AND PNG_FOUND)
+    file(GLOB POLYCHROME_RENDER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/render/*.cpp)
+    if(POLYCHROME_RENDER_SOURCES)
+      add_library(polychrome_render STATIC ${POLYCHROME_RENDER_SOURCES})
+      target_include_directories(polychrome_render PUBLIC ${PROJECT_SOURCE_DIR}/render)
+      target_link_libraries(polychrome_render PUBLIC polychrome_core PRIVATE PkgConfig::OSMESA PNG::PNG)
+    endif()
+  else()
+    message(STATUS "polychrome: OSMesa or libpng missing, 'polychrome render' disabled")
+    set(POLYCHROME_RENDER OFF)
+  endif()
+endif()
+
+# ---------------------------------------------------------------- HTTP server
+if(POLYCHROME_SERVER)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  file(GLOB POLYCHROME_SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cpp)
+  if(POLYCHROME_SERVER_SOURCES)
+    add_library(polychrome_server STATIC ${POLYCHROME_SERVER_SOURCES})
+    target_include_directories(polychrome_server PUBLIC ${PROJECT_SOURCE_DIR}/server)
+    target_link_libraries(polychrome_server PUBLIC polychrome_core
+      PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+    target_compile_definitions(polychrome_server PRIVATE
+      POLYCHROME_WEB_DIR="${PROJECT_SOURCE_DIR}/web/dist")
+  endif()
+endif()
+
+# ---------------------------------------------------------------- the CLI
+file(GLOB POLYCHROME_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/polychrome/*.cpp)
+add_executable(polychrome ${POLYCHROME_APP_SOURCES})
+target_link_libraries(polychrome PRIVATE polychrome_core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+if(TARGET polychrome_server)
+  target_link_libraries(polychrome PRIVATE polychrome_server)
+  target_compile_definitions(polychrome PRIVATE POLYCHROME_HAVE_SERVER=1)
+endif()
+if(TARGET polychrome_render)
+  target_link_libraries(polychrome PRIVATE polychrome_render)
+  target_compile_definitions(polychrome PRIVATE POLYCHROME_HAVE_RENDER=1)
+endif()
+set_target_properties(polychrome PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# ---------------------------------------------------------------- tests, bench, fuzz
+if(POLYCHROME_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(POLYCHROME_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(POLYCHROME_FUZZ)
+  add_subdirectory(fuzz)
+endif()

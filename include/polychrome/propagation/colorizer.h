@@ -1,0 +1,91 @@
+// polychrome — the colorization session: everything the geometry fixes is computed once
+// (Sections 3.1 and 4), then each scribble set is answered by the propagation of Sec. 3.2.
+//
+//   Colorizer c(mesh, options);               // preprocessing
+//   Coloring out = c.solve(constraints);      // per scribble set; reuses what it can
+//
+// Thread-compatibility: one Colorizer is used by one thread at a time (the server locks).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "polychrome/mesh.h"
+#include "polychrome/progress.h"
+#include "polychrome/scribbles.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+enum class Method {
+  Basic,  ///< Section 3 only: similarity s_ij (Eq. 2) into the weights (Eq. 4)
+  Full,   ///< Sections 3 + 4: penalized similarity ŝ_ij = s_ij (1 − P_ij) (Eq. 8)
+};
+
+/// How similarities become propagation weights k_ij (Eq. 4 and its measured variants).
+enum class WeightMode {
+  Literal,  ///< Eq. 4 as printed: k_ij ∝ exp(s_ij² / 2σ_i²), σ_i the 1-ring std-dev of s
+  Global,   ///< exp(−((1 − s_ij)/c)²), c = scale × median(1 − s) over the mesh (symmetric)
+};
+
+struct ColorizerOptions {
+  Method method = Method::Full;
+  WeightMode weights = WeightMode::Global;
+  // Further per-stage options live in the stage headers and are added here by the stages.
+  ProgressCallback progress;  ///< optional; called during preprocessing
+};
+
+/// The result of one propagation.
+struct Coloring {
+  std::vector<Vec3> vertex_colors;  ///< #V RGB in [0,1]; uncolored components keep the input color (or #808080)
+  std::vector<int> vertex_labels;   ///< #V label 0..K-1, or -1 in components without a scribble
+  std::vector<int> face_labels;     ///< #F input faces: the label with the largest mean over the face's vertices
+  int uncolored_vertices = 0;       ///< vertices in components without any scribble
+  double solve_seconds = 0;
+};
+
+/// Preprocessing timings per stage, in seconds.
+struct PreprocessTimings {
+  double curvature = 0, descriptors = 0, distances = 0, valleys = 0, field = 0, weights = 0, total = 0;
+};
+
+class Colorizer {
+ public:
+  Colorizer(const Mesh& mesh, const ColorizerOptions& options = {});
+  ~Colorizer();
+  Colorizer(Colorizer&&) noexcept;
+  Colorizer& operator=(Colorizer&&) noexcept;
+
+  const Mesh& mesh() const;
+  const Topology& topology() const;
+  const SurfaceLocator& locator() const;
+  const ColorizerOptions& options() const;
+  const PreprocessTimings& timings() const;
+
+  /// Switches between the Section 3 and the full method (both weight sets are kept).
+  void set_method(Method m);
+  /// Hand-drawn feature lines (Fig. 9): these triangles count as valley faces too; the
+  /// field, penalties and weights are recomputed. Pass {} to remove them all.
+  void set_feature_triangles(const std::vector<int>& triangles);
+
+  /// Propagates the constraints (Sec. 3.2). Reuses the previous factorization and solution
+  /// when only some strokes were added or removed since the last call.
+  Coloring solve(const Constraints& constraints);
+
+  /// Convenience: scribbles → constraints (and feature lines) → solve.
+  Coloring colorize(const Scribbles& scribbles);
+
+  // What the algorithm sees (for `polychrome analyze` and the app's overlays).
+  const std::vector<double>& mean_curvature() const;   ///< #V H(v)
+  const std::vector<double>& similarity() const;       ///< #E s_ij (Eq. 2)
+  const std::vector<double>& penalty() const;          ///< #E P_ij (Eq. 7); zeros for Basic
+  const std::vector<char>& valley_triangles() const;   ///< #T 1 where a valley passes (incl. feature lines)
+  const std::vector<Vec3>& field() const;              ///< #V unit feature-line field F(v) (0 where undefined)
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace polychrome

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED CONFIG)
+include(GoogleTest)
+
+# Where the shared test data lives (../shared/data beside the checkout); tests that need it
+# skip, saying so, when it is absent.
+get_filename_component(POLYCHROME_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+
+add_library(polychrome_testing STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+target_include_directories(polychrome_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(polychrome_testing PUBLIC polychrome_core GTest::gtest)
+target_compile_definitions(polychrome_testing PUBLIC
+  POLYCHROME_SHARED_DIR="${POLYCHROME_SHARED_DIR}"
+  POLYCHROME_BINARY="$<TARGET_FILE:polychrome>"
+  POLYCHROME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One test executable per pipeline stage (tests/<stage>/*.cpp mirrors src/<stage>/).
+file(GLOB STAGES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(stage ${STAGES})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${stage} AND NOT stage STREQUAL "support" AND NOT stage STREQUAL "browser")
+    file(GLOB STAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
+    if(STAGE_SOURCES)
+      add_executable(test_${stage} ${STAGE_SOURCES})
+      target_link_libraries(test_${stage} PRIVATE polychrome_testing GTest::gtest_main nlohmann_json::nlohmann_json)
+      if(stage STREQUAL "cli")
+        add_dependencies(test_${stage} polychrome)
+      endif()
+      if(stage STREQUAL "server" AND TARGET polychrome_server)
+        target_link_libraries(test_${stage} PRIVATE polychrome_server)
+        pkg_check_modules(HTTPLIB_T REQUIRED IMPORTED_TARGET cpp-httplib)
+        target_link_libraries(test_${stage} PRIVATE PkgConfig::HTTPLIB_T)
+      endif()
+      gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${stage})
+    endif()
+  endif()
+endforeach()
