@@ -106,6 +106,7 @@ if(TARGET polychrome_render)
   target_link_libraries(polychrome PRIVATE polychrome_render)
   target_compile_definitions(polychrome PRIVATE POLYCHROME_HAVE_RENDER=1)
 endif()
+target_compile_definitions(polychrome PRIVATE POLYCHROME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(polychrome PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # ---------------------------------------------------------------- tests, bench, fuzz

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,11 @@ namespace polychrome::cli {
 
 /// Exit codes other tools rely on.
 enum Exit { kOk = 0, kBadInput = 1, kUsage = 2 };
+
+/// Bad usage found after parsing (exit 2, message printed with a pointer to --help).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 /// Options every sub-command shares.
 struct Common {

@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, run] : runners)
       if (sub->parsed()) return run();
+  } catch (const UsageError& e) {
+    std::cerr << "polychrome: " << e.what() << "\nRun with --help for more information.\n";
+    return kUsage;
   } catch (const InputError& e) {
     std::cerr << "polychrome: " << e.what() << "\n";
     return kBadInput;

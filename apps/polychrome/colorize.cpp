@@ -1,0 +1,148 @@
+// polychrome colorize — scribbles in, colored mesh and labels out.
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "demo.h"
+#include "polychrome/error.h"
+#include "polychrome/io/read_mesh.h"
+#include "polychrome/io/write_mesh.h"
+#include "polychrome/propagation/colorizer.h"
+#include "polychrome/scribbles.h"
+
+namespace polychrome::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ColorizeArgs {
+  std::string mesh, scribbles, out, face_labels, vertex_labels, report;
+  bool basic = false;
+  std::string weights = "global";
+};
+
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+int run_colorize(const ColorizeArgs& a) {
+  using clock = std::chrono::steady_clock;
+  const std::string mesh_path = a.mesh.empty() ? default_demo_mesh() : a.mesh;
+  const std::string scribble_path = a.scribbles.empty() ? default_demo_scribbles() : a.scribbles;
+
+  Mesh mesh = read_mesh(mesh_path);
+  Scribbles scribbles = read_scribbles(scribble_path);
+  validate_scribbles(scribbles, mesh, scribble_path);
+  if (scribbles.strokes.empty()) throw InputError(scribble_path, "strokes", "no strokes: nothing to propagate");
+
+  ColorizerOptions opt;
+  opt.method = a.basic ? Method::Basic : Method::Full;
+  opt.weights = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
+  opt.progress = stderr_progress(common().quiet);
+  auto t0 = clock::now();
+  Colorizer colorizer(mesh, opt);
+  const double preprocess_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  Coloring result = colorizer.colorize(scribbles);
+  Constraints constraints =
+      scribble_constraints(colorizer.mesh(), colorizer.topology(), colorizer.locator(), scribbles);
+
+  if (result.uncolored_vertices > 0)
+    warn(std::to_string(result.uncolored_vertices) +
+         " vertices lie in components without any scribble: they keep their input color and label -1");
+
+  // Every output is written atomically; if a later one fails, the earlier ones of this run go too.
+  std::vector<std::string> written;
+  try {
+    write_mesh(a.out, mesh, &result.vertex_colors);
+    written.push_back(a.out);
+    if (!a.face_labels.empty()) {
+      write_labels(a.face_labels, result.face_labels);
+      written.push_back(a.face_labels);
+    }
+    if (!a.vertex_labels.empty()) {
+      write_labels(a.vertex_labels, result.vertex_labels);
+      written.push_back(a.vertex_labels);
+    }
+    if (!a.report.empty()) {
+      const PreprocessTimings& t = colorizer.timings();
+      nlohmann::json r = {
+          {"mesh", mesh_path},
+          {"scribbles", scribble_path},
+          {"method", a.basic ? "basic" : "full"},
+          {"weights", a.weights},
+          {"vertices", mesh.num_vertices()},
+          {"faces", mesh.num_faces()},
+          {"triangles", mesh.num_triangles()},
+          {"strokes", scribbles.strokes.size()},
+          {"feature_lines", scribbles.feature_lines.size()},
+          {"constrained_vertices", constraints.vertices.size()},
+          {"labels", constraints.num_labels()},
+          {"label_colors", constraints.label_colors},
+          {"uncolored_vertices", result.uncolored_vertices},
+          {"preprocess_seconds", preprocess_seconds},
+          {"solve_seconds", result.solve_seconds},
+          {"timings",
+           {{"curvature", t.curvature},
+            {"descriptors", t.descriptors},
+            {"distances", t.distances},
+            {"valleys", t.valleys},
+            {"field", t.field},
+            {"weights", t.weights}}}};
+      atomic_write(a.report, [&](std::ostream& os) { os << r.dump(2) << "\n"; });
+      written.push_back(a.report);
+    }
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& w : written) fs::remove(w, ec);
+    throw;
+  }
+  return kOk;
+}
+
+Register reg{{"colorize",
+              "Propagate scribble colors over a mesh (paper Sections 3 and 4) and write the colored mesh and labels",
+              [](CLI::App& sub) -> std::function<int()> {
+                auto a = std::make_shared<ColorizeArgs>();
+                sub.add_option("mesh", a->mesh,
+                               "Input mesh: .obj .ply .off .stl (default: the demo mesh, with --scribbles "
+                               "defaulting to the demo scribbles)");
+                sub.add_option("-s,--scribbles", a->scribbles,
+                               "Scribble file (JSON, format polychrome-scribbles version 1; see README)");
+                sub.add_option("-o,--output", a->out,
+                               "Output mesh with vertex colors: .ply (binary), .obj (v x y z r g b), .off (COFF), "
+                               ".glb/.gltf (COLOR_0). Vertex and face order are those of the input")
+                    ->required();
+                sub.add_option("--face-labels", a->face_labels,
+                               "Write one label per input face, one per line (PSB .seg format); labels are the "
+                               "distinct stroke colors in order of first appearance, -1 where no scribble reaches");
+                sub.add_option("--vertex-labels", a->vertex_labels, "Write one label per vertex, one per line");
+                sub.add_flag("--basic", a->basic,
+                             "Section 3 only (no valleys / feature-line field); the default is the full method");
+                sub.add_option("--weights", a->weights,
+                               "How similarities become weights: 'global' (default, measured best) or 'literal' "
+                               "(Eq. 4 as printed)")
+                    ->check(CLI::IsMember({"global", "literal"}));
+                sub.add_option("--report", a->report,
+                               "Write a JSON report: vertices, faces, constrained_vertices, labels, "
+                               "preprocess_seconds, solve_seconds, per-stage timings");
+                sub.footer(
+                    "Exit status: 0 success, 1 bad input (one line on stderr names the file and the problem; no "
+                    "output file is left behind), 2 bad usage.");
+                return [a]() {
+                  const std::string ext = lower_extension(a->out);
+                  if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".glb" && ext != ".gltf")
+                    throw UsageError("--output " + a->out + ": unknown extension (use .ply .obj .off .glb .gltf)");
+                  if (!a->mesh.empty() && a->scribbles.empty())
+                    throw UsageError("--scribbles is required when a mesh is given");
+                  return run_colorize(*a);
+                };
+              },
+              10}};
+
+}  // namespace
+}  // namespace polychrome::cli
