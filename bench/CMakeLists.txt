@@ -1,0 +1,5 @@
+get_filename_component(POLYCHROME_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+add_executable(polychrome_bench table1.cpp)
+target_link_libraries(polychrome_bench PRIVATE polychrome_core fmt::fmt)
+target_compile_definitions(polychrome_bench PRIVATE POLYCHROME_SHARED_DIR="${POLYCHROME_SHARED_DIR}")
+set_target_properties(polychrome_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

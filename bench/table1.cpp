@@ -1,0 +1,238 @@
+// polychrome_bench — the paper's Table 1 on this machine.
+//
+// For real meshes from ../shared/data/meshes and midpoint-subdivided versions of them that
+// reach 50K … 1.6M faces, it measures the preprocessing (split into its stages), a
+// from-scratch online solve with 10 strokes, an added and a removed stroke on the
+// incremental session (and how far those colors are from a from-scratch solve), and the
+// peak memory of the whole run, each size in its own child process. The paper's figures
+// (Matlab + C++, Core i5 laptop, 2012) stand beside ours as ratios.
+//
+//   build/polychrome_bench                 all rows
+//   build/polychrome_bench --max-faces 500000
+//   build/polychrome_bench --only nefertiti-x4
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "polychrome/io/read_mesh.h"
+#include "polychrome/propagation/colorizer.h"
+#include "polychrome/scribbles.h"
+#include "polychrome/topology.h"
+
+using namespace polychrome;
+namespace fs = std::filesystem;
+
+namespace {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+/// 1 → 4 midpoint subdivision of the triangulation (positions of new vertices on the edges).
+Mesh subdivide(const Mesh& m) {
+  Topology topo = build_topology(m);
+  std::vector<Vec3> p = m.positions;
+  const int nv = m.num_vertices();
+  for (const auto& e : topo.edges) p.push_back(0.5 * (m.positions[e[0]] + m.positions[e[1]]));
+  std::vector<Tri> t;
+  t.reserve(4 * m.triangles.size());
+  for (int f = 0; f < m.num_triangles(); ++f) {
+    const Tri& a = m.triangles[f];
+    const auto& te = topo.triangle_edges[f];
+    if (te[0] < 0 || te[1] < 0 || te[2] < 0) continue;  // degenerate
+    int m0 = nv + te[0], m1 = nv + te[1], m2 = nv + te[2];  // opposite corners 0, 1, 2
+    t.push_back({a[0], m2, m1});
+    t.push_back({a[1], m0, m2});
+    t.push_back({a[2], m1, m0});
+    t.push_back({m0, m1, m2});
+  }
+  return Mesh::from_triangles(std::move(p), std::move(t));
+}
+
+/// Ten strokes: shortest vertex paths of ~2% of the bounding-box diagonal from random seeds,
+/// with four colors; plus one extra stroke for the incremental add/remove.
+Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"};
+  Scribbles s;
+  const double length = 0.05 * bounding_box_diagonal(m);
+  for (int k = 0; k < count; ++k) {
+    Stroke st;
+    st.color = colors[k % 4];
+    int v = std::uniform_int_distribution<int>(0, m.num_vertices() - 1)(rng);
+    Vec3 dir = Vec3::Random().normalized();
+    double walked = 0;
+    for (int step = 0; step < 10000 && walked < length; ++step) {
+      ScribblePoint p;
+      p.kind = ScribblePoint::Kind::Vertex;
+      p.vertex = v;
+      st.points.push_back(p);
+      int best = -1;
+      double best_dot = -1e30;
+      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
+        int w = topo.ring_vertex[i];
+        Vec3 d = m.positions[w] - m.positions[v];
+        double len = d.norm();
+        if (len <= 0) continue;
+        double dot = d.dot(dir) / len;
+        if (dot > best_dot) best_dot = dot, best = w;
+      }
+      if (best < 0) break;
+      walked += (m.positions[best] - m.positions[v]).norm();
+      v = best;
+    }
+    s.strokes.push_back(std::move(st));
+  }
+  return s;
+}
+
+double max_color_diff(const Coloring& a, const Coloring& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.vertex_colors.size(); ++i)
+    d = std::max(d, (a.vertex_colors[i] - b.vertex_colors[i]).cwiseAbs().maxCoeff());
+  return d;
+}
+
+struct Row {
+  std::string name;
+  int faces = 0, vertices = 0;
+  PreprocessTimings t;
+  double preprocess = 0, solve = 0, add = 0, remove = 0, add_err = 0, remove_err = 0, peak_mib = 0;
+};
+
+// Paper Table 1: faces → (preprocessing s, online s).
+const std::map<int, std::pair<double, double>> kPaper = {
+    {50000, {43, 0.7}}, {100000, {71, 1.5}}, {200000, {198, 3.3}}, {400000, {480, 7.1}}};
+
+std::string paper_ratio(int faces, double ours, bool pre) {
+  // nearest paper row within ±30% of the size
+  for (const auto& [n, v] : kPaper)
+    if (faces > 0.7 * n && faces < 1.3 * n) return fmt::format("{:.0f}x", (pre ? v.first : v.second) / ours);
+  return "-";
+}
+
+Row measure(const std::string& name, const std::string& path, int subdivisions) {
+  Row r;
+  r.name = name;
+  Mesh mesh = read_mesh(path);
+  for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
+  r.faces = mesh.num_triangles();
+  r.vertices = mesh.num_vertices();
+  ColorizerOptions opt;
+  opt.method = Method::Full;
+  double t0 = now();
+  Colorizer c(mesh, opt);
+  r.preprocess = now() - t0;
+  r.t = c.timings();
+  Scribbles all = make_strokes(c.mesh(), c.topology(), 11, 7);
+  Scribbles ten = all;
+  ten.strokes.pop_back();
+  Constraints c10 = scribble_constraints(c.mesh(), c.topology(), c.locator(), ten);
+  Constraints c11 = scribble_constraints(c.mesh(), c.topology(), c.locator(), all);
+  {
+    Colorizer fresh(mesh, opt);  // from-scratch solve on a session that never solved
+    t0 = now();
+    Coloring base = fresh.solve(c10);
+    r.solve = now() - t0;
+  }
+  Coloring s10 = c.solve(c10);  // warm the session
+  t0 = now();
+  Coloring s11 = c.solve(c11);  // one more stroke
+  r.add = now() - t0;
+  t0 = now();
+  Coloring back = c.solve(c10);  // remove it again
+  r.remove = now() - t0;
+  // Equality with from-scratch solves.
+  {
+    Colorizer ref(mesh, opt);
+    r.add_err = max_color_diff(s11, ref.solve(c11));
+  }
+  r.remove_err = max_color_diff(back, s10);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long max_faces = 2000000;
+  std::string only;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--max-faces") && i + 1 < argc) max_faces = std::atol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME]\n");
+      return 2;
+    }
+  }
+  const fs::path data = fs::path(POLYCHROME_SHARED_DIR) / "data" / "meshes";
+  if (!fs::exists(data)) {
+    std::printf("../shared/data/meshes is absent: skipping the benchmark\n");
+    return 0;
+  }
+  struct Case {
+    std::string name, file;
+    int subdiv;
+    long approx_faces;
+  };
+  const std::vector<Case> cases = {
+      {"fandisk-x4", "fandisk.obj", 1, 51784},     {"nefertiti", "nefertiti.obj", 0, 99938},
+      {"cheburashka-x16", "cheburashka.obj", 2, 212992}, {"igea", "igea.ply", 0, 268000},
+      {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008}};
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s | %7s %6s | %7s %7s %7s %8s | %8s | %6s %6s\n", "mesh",
+              "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "prep s", "solve", "add ms",
+              "rm ms", "add err", "rm err", "peak MiB", "paper", "paper");
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s | %7s %6s | %7s %7s %7s %8s | %8s | %6s %6s\n", "", "", "",
+              "s", "s", "s", "s", "s", "s", "", "s", "", "", "(1/255)", "(1/255)", "", "prep", "online");
+  for (const Case& k : cases) {
+    if (k.approx_faces > max_faces) continue;
+    if (!only.empty() && only != k.name) continue;
+    int pipefd[2];
+    if (pipe(pipefd) != 0) return 1;
+    pid_t pid = fork();
+    if (pid == 0) {
+      close(pipefd[0]);
+      Row r;
+      try {
+        r = measure(k.name, (data / k.file).string(), k.subdiv);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", k.name.c_str(), e.what());
+        _exit(1);
+      }
+      if (write(pipefd[1], &r.faces, sizeof(Row) - sizeof(std::string)) < 0) _exit(1);
+      _exit(0);
+    }
+    close(pipefd[1]);
+    Row r;
+    ssize_t got = read(pipefd[0], &r.faces, sizeof(Row) - sizeof(std::string));
+    close(pipefd[0]);
+    int status = 0;
+    struct rusage ru {};
+    wait4(pid, &status, 0, &ru);
+    if (got != static_cast<ssize_t>(sizeof(Row) - sizeof(std::string)) || !WIFEXITED(status) ||
+        WEXITSTATUS(status) != 0) {
+      std::printf("%-16s failed\n", k.name.c_str());
+      continue;
+    }
+    r.peak_mib = ru.ru_maxrss / 1024.0;
+    std::printf(
+        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %7.2f %6.3f | %7.1f %7.1f %7.2f %8.2f | %8.0f | %6s "
+        "%6s\n",
+        k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
+        r.t.weights, r.preprocess, r.solve, 1000 * r.add, 1000 * r.remove, 255 * r.add_err, 255 * r.remove_err,
+        r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(), paper_ratio(r.faces, r.solve, false).c_str());
+    std::fflush(stdout);
+  }
+  std::printf("\npaper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop); ratio = paper time / ours.\n");
+  return 0;
+}
