@@ -1,0 +1,218 @@
+// End-to-end runs of `polychrome colorize`: exit codes, outputs, atomicity, the report.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "polychrome/io/read_mesh.h"
+#include "polychrome/io/write_mesh.h"
+#include "test_support.h"
+
+using namespace polychrome;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+// Two strokes at the ends of a long grooved plate: red at x≈0.5, blue at x≈9.5.
+struct Fixture {
+  std::string dir, mesh, scribbles;
+  Mesh m;
+  Fixture() {
+    dir = test::temp_dir();
+    m = test::height_field(40, 8, 10, 2, [](double x, double) { return -0.3 * std::max(0.0, 1 - std::abs(x - 5) / 0.4); });
+    mesh = dir + "/plate.off";
+    write_mesh(mesh, m);
+    scribbles = dir + "/s.json";
+    test::write_text(scribbles, R"({"format":"polychrome-scribbles","version":1,"strokes":[
+      {"color":"#ff0000","points":[{"position":[0.5,0.2,0]},{"position":[0.5,1.8,0]}]},
+      {"color":"#0000ff","points":[{"position":[9.5,0.2,0]},{"position":[9.5,1.8,0]}]}]})");
+  }
+  ~Fixture() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+std::vector<int> read_ints(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<int> v;
+  int x;
+  while (in >> x) v.push_back(x);
+  return v;
+}
+
+}  // namespace
+
+TEST(Cli, HelpListsSubcommandsAndExitsZero) {
+  std::string out;
+  EXPECT_EQ(test::run(test::binary() + " --help", &out), 0);
+  EXPECT_NE(out.find("colorize"), std::string::npos);
+  EXPECT_EQ(test::run(test::binary() + " colorize --help", &out), 0);
+  for (const char* opt : {"--scribbles", "--output", "--face-labels", "--vertex-labels", "--basic", "--report"})
+    EXPECT_NE(out.find(opt), std::string::npos) << opt;
+}
+
+TEST(Cli, BadUsageExitsTwo) {
+  std::string out;
+  EXPECT_EQ(test::run(test::binary(), &out), 2);
+  EXPECT_EQ(test::run(test::binary() + " colorize x.off --scribbles s.json", &out), 2);  // no -o
+  EXPECT_EQ(test::run(test::binary() + " colorize x.off --scribbles s.json -o out.xyz", &out), 2);
+  EXPECT_EQ(test::run(test::binary() + " no-such-command", &out), 2);
+}
+
+TEST(Cli, ColorizeWritesMeshLabelsAndReport) {
+  Fixture f;
+  const std::string out = f.dir + "/out.ply", fl = f.dir + "/f.seg", vl = f.dir + "/v.seg", rep = f.dir + "/r.json";
+  std::string log;
+  ASSERT_EQ(test::run(test::binary() + " colorize -q " + q(f.mesh) + " --scribbles " + q(f.scribbles) + " -o " + q(out) +
+                          " --face-labels " + q(fl) + " --vertex-labels " + q(vl) + " --report " + q(rep),
+                      &log),
+            0)
+      << log;
+  Mesh o = read_mesh(out);
+  ASSERT_EQ(o.num_vertices(), f.m.num_vertices());
+  ASSERT_EQ(o.num_faces(), f.m.num_faces());
+  for (int v = 0; v < o.num_vertices(); ++v) EXPECT_EQ(o.positions[v].cast<float>(), f.m.positions[v].cast<float>());
+  ASSERT_TRUE(o.colors.has_value());
+  auto faces = read_ints(fl), verts = read_ints(vl);
+  ASSERT_EQ(static_cast<int>(faces.size()), f.m.num_faces());
+  ASSERT_EQ(static_cast<int>(verts.size()), f.m.num_vertices());
+  // Left of the groove is red (label 0), right of it blue (label 1).
+  for (int v = 0; v < o.num_vertices(); ++v) {
+    double x = f.m.positions[v].x();
+    if (x < 4) {
+      EXPECT_EQ(verts[v], 0) << v;
+      EXPECT_GT((*o.colors)[v].x(), 0.5);
+    } else if (x > 6) {
+      EXPECT_EQ(verts[v], 1) << v;
+      EXPECT_GT((*o.colors)[v].z(), 0.5);
+    }
+  }
+  auto r = nlohmann::json::parse(test::read_text(rep));
+  EXPECT_EQ(r["vertices"], f.m.num_vertices());
+  EXPECT_EQ(r["faces"], f.m.num_faces());
+  EXPECT_EQ(r["labels"], 2);
+  EXPECT_GE(r["constrained_vertices"].get<int>(), 4);
+  EXPECT_TRUE(r.contains("preprocess_seconds"));
+  EXPECT_TRUE(r.contains("solve_seconds"));
+}
+
+TEST(Cli, EveryOutputFormatKeepsOrder) {
+  Fixture f;
+  for (const char* ext : {".ply", ".obj", ".off", ".glb"}) {
+    const std::string out = f.dir + "/out" + ext;
+    std::string log;
+    ASSERT_EQ(test::run(test::binary() + " colorize -q " + q(f.mesh) + " -s " + q(f.scribbles) + " -o " + q(out), &log), 0)
+        << ext << ": " << log;
+    if (std::string(ext) == ".glb") {
+      EXPECT_GT(fs::file_size(out), 12u);
+      continue;
+    }
+    Mesh o = read_mesh(out);
+    ASSERT_EQ(o.num_vertices(), f.m.num_vertices()) << ext;
+    ASSERT_EQ(o.face_vertices, f.m.face_vertices) << ext;
+  }
+}
+
+TEST(Cli, BadInputExitsOneNamesTheFileAndLeavesNoOutput) {
+  Fixture f;
+  const std::string out = f.dir + "/out.ply", labels = f.dir + "/l.seg";
+  struct Case {
+    std::string mesh, scribbles, expect;
+  } cases[] = {
+      {f.dir + "/missing.off", f.scribbles, "missing.off"},
+      {f.mesh, f.dir + "/missing.json", "missing.json"},
+  };
+  test::write_text(f.dir + "/bad.json", "{\"format\": \"polychrome-scribbles\", \"version\": 1, \"strokes\": [");
+  test::write_text(f.dir + "/empty.json", R"({"format":"polychrome-scribbles","version":1,"strokes":[]})");
+  test::write_text(f.dir + "/range.json",
+                   R"({"format":"polychrome-scribbles","version":1,"strokes":[{"color":"#ff0000","points":[{"vertex":99999}]}]})");
+  test::write_text(f.dir + "/empty.off", "");
+  std::vector<Case> all(std::begin(cases), std::end(cases));
+  all.push_back({f.mesh, f.dir + "/bad.json", "bad.json"});
+  all.push_back({f.mesh, f.dir + "/empty.json", "empty.json"});
+  all.push_back({f.mesh, f.dir + "/range.json", "range.json"});
+  all.push_back({f.dir + "/empty.off", f.scribbles, "empty.off"});
+  for (const Case& c : all) {
+    std::string log;
+    EXPECT_EQ(test::run(test::binary() + " colorize " + q(c.mesh) + " -s " + q(c.scribbles) + " -o " + q(out) +
+                            " --face-labels " + q(labels),
+                        &log),
+              1)
+        << c.expect << ": " << log;
+    EXPECT_NE(log.find(c.expect), std::string::npos) << log;
+    EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << "one line: " << log;
+    EXPECT_FALSE(fs::exists(out)) << c.expect;
+    EXPECT_FALSE(fs::exists(labels)) << c.expect;
+  }
+  // No temporary files either.
+  for (auto& e : fs::directory_iterator(f.dir)) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(Cli, UnwritableOutputExitsOneWithoutPartialFiles) {
+  Fixture f;
+  std::string log;
+  // The mesh is written first; the labels then fail: the mesh must go too.
+  const std::string out = f.dir + "/o.ply";
+  EXPECT_EQ(test::run(test::binary() + " colorize -q " + q(f.mesh) + " -s " + q(f.scribbles) + " -o " + q(out) +
+                          " --face-labels " + q(f.dir + "/no/such/dir/l.seg"),
+                      &log),
+            1)
+      << log;
+  EXPECT_NE(log.find("no/such/dir"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, ComponentWithoutScribbleWarnsOnceAndKeepsLabelMinusOne) {
+  Fixture f;
+  // A second, disconnected plate far away gets no stroke.
+  Mesh two = f.m;
+  const int n = two.num_vertices();
+  for (int v = 0; v < n; ++v) two.positions.push_back(f.m.positions[v] + Vec3(0, 0, 50));
+  for (int t = 0; t < f.m.num_faces(); ++t) {
+    Tri tri = f.m.triangles[t];
+    two.add_face({tri[0] + n, tri[1] + n, tri[2] + n});
+  }
+  const std::string mesh = f.dir + "/two.off", out = f.dir + "/o.ply", vl = f.dir + "/v.seg";
+  write_mesh(mesh, two);
+  std::string log;
+  ASSERT_EQ(test::run(test::binary() + " colorize " + q(mesh) + " -s " + q(f.scribbles) + " -o " + q(out) +
+                          " --vertex-labels " + q(vl),
+                      &log),
+            0)
+      << log;
+  EXPECT_NE(log.find(std::to_string(n) + " vertices"), std::string::npos) << log;
+  auto labels = read_ints(vl);
+  for (int v = n; v < 2 * n; ++v) EXPECT_EQ(labels[v], -1);
+  Mesh o = read_mesh(out);
+  for (int v = n; v < 2 * n; ++v) EXPECT_NEAR((*o.colors)[v].x(), 128 / 255.0, 1e-6);
+}
+
+TEST(Cli, RealMeshEndToEnd) {
+  POLYCHROME_REQUIRE_SHARED(path, "meshes/fandisk.obj");
+  Mesh m = read_mesh(path);
+  const std::string dir = test::temp_dir(), s = dir + "/s.json", out = dir + "/o.obj", fl = dir + "/f.seg";
+  // Three strokes given by vertex ids of the input.
+  test::write_text(s, R"({"format":"polychrome-scribbles","version":1,"strokes":[
+    {"color":"#ff0000","points":[{"vertex":0},{"vertex":10}]},
+    {"color":"#00ff00","points":[{"vertex":3000}]},
+    {"color":"#0000ff","points":[{"vertex":6000},{"vertex":6001}]}]})");
+  std::string log;
+  ASSERT_EQ(test::run(test::binary() + " colorize -q " + q(path) + " -s " + q(s) + " -o " + q(out) + " --face-labels " + q(fl), &log), 0)
+      << log;
+  Mesh o = read_mesh(out);
+  EXPECT_EQ(o.num_vertices(), m.num_vertices());
+  EXPECT_EQ(o.face_vertices, m.face_vertices);
+  auto labels = read_ints(fl);
+  ASSERT_EQ(static_cast<int>(labels.size()), m.num_faces());
+  for (int l : labels) EXPECT_TRUE(l >= 0 && l < 3);
+  // Constrained vertices keep their stroke colors exactly (within 8-bit rounding).
+  EXPECT_NEAR((*o.colors)[0].x(), 1.0, 1e-6);
+  EXPECT_NEAR((*o.colors)[3000].y(), 1.0, 1e-6);
+  EXPECT_NEAR((*o.colors)[6000].z(), 1.0, 1e-6);
+  fs::remove_all(dir);
+}
