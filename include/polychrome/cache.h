@@ -1,0 +1,32 @@
+// polychrome — the preprocessing cache: what the geometry fixes, stored under a key made of
+// the mesh's content and the options, so opening the same scan again skips preprocessing.
+// A stale or corrupt entry is detected (magic, format version, key, size, checksum) and
+// never trusted: the caller rebuilds it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "polychrome/mesh.h"
+
+namespace polychrome {
+
+/// 64-bit hash of the positions (exact bit patterns) and the triangles, in order.
+uint64_t mesh_content_hash(const Mesh& mesh);
+/// Mixes another value into a hash (for options).
+uint64_t hash_combine(uint64_t h, uint64_t value);
+uint64_t hash_bytes(const void* data, size_t size, uint64_t seed = 0x9e3779b97f4a7c15ull);
+
+/// $POLYCHROME_CACHE_DIR, else $XDG_CACHE_HOME/polychrome/preprocessed, else ~/.cache/polychrome/preprocessed.
+std::string default_cache_dir();
+/// The entry file for a key inside dir ("<16 hex digits>.pcache").
+std::string cache_entry_path(const std::string& dir, uint64_t key);
+
+/// Writes blob under key, atomically (temporary + rename); creates dir.
+void cache_store(const std::string& path, uint64_t key, const std::string& blob);
+/// The blob stored under key at path, or nullopt when the file is absent, from another key or
+/// format version, truncated, or fails its checksum. *why (optional) says which.
+std::optional<std::string> cache_load(const std::string& path, uint64_t key, std::string* why = nullptr);
+
+}  // namespace polychrome
