@@ -10,6 +10,7 @@
 #include "polychrome/error.h"
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/io/write_mesh.h"
+#include "polychrome/memory_budget.h"
 #include "polychrome/propagation/colorizer.h"
 #include "polychrome/scribbles.h"
 
@@ -35,7 +36,10 @@ int run_colorize(const ColorizeArgs& a) {
   const std::string mesh_path = a.mesh.empty() ? default_demo_mesh() : a.mesh;
   const std::string scribble_path = a.scribbles.empty() ? default_demo_scribbles() : a.scribbles;
 
-  Mesh mesh = read_mesh(mesh_path);
+  ReadOptions ro;
+  ro.max_memory_bytes = available_memory_bytes();
+  Mesh mesh = read_mesh(mesh_path, ro);
+  check_memory_budget(mesh, mesh_path);
   Scribbles scribbles = read_scribbles(scribble_path);
   validate_scribbles(scribbles, mesh, scribble_path);
   if (scribbles.strokes.empty()) throw InputError(scribble_path, "strokes", "no strokes: nothing to propagate");

@@ -1,0 +1,58 @@
+#include "polychrome/memory_budget.h"
+
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "polychrome/error.h"
+
+namespace polychrome {
+
+size_t available_memory_bytes() {
+  size_t avail = std::numeric_limits<size_t>::max();
+  std::ifstream mi("/proc/meminfo");
+  std::string key;
+  size_t kb;
+  std::string unit;
+  while (mi >> key >> kb >> unit) {
+    if (key == "MemAvailable:") {
+      avail = kb * 1024;
+      break;
+    }
+  }
+  struct rlimit rl {};
+  if (getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY) {
+    size_t mapped = 0;
+    std::ifstream st("/proc/self/statm");
+    size_t pages = 0;
+    if (st >> pages) mapped = pages * 4096;
+    size_t lim = static_cast<size_t>(rl.rlim_cur);
+    avail = std::min(avail, lim > mapped ? lim - mapped : 0);
+  }
+  return avail;
+}
+
+size_t estimated_pipeline_bytes(size_t vertices, size_t triangles, int labels) {
+  // Measured with polychrome_bench (peak RSS, full method): about 1.0 KiB per triangle on
+  // 0.4M-1.6M faces, dominated by the Cholesky factor and the descriptors; the label
+  // indicators add 8 bytes × labels per vertex in each of a few vectors. A 1.5× margin.
+  const double per_triangle = 1100.0, per_vertex = 64.0 + 32.0 * labels;
+  return static_cast<size_t>(1.5 * (per_triangle * static_cast<double>(triangles) + per_vertex * static_cast<double>(vertices)));
+}
+
+void check_memory_budget(const Mesh& mesh, const std::string& source, int labels) {
+  const size_t need = estimated_pipeline_bytes(mesh.positions.size(), mesh.triangles.size(), labels);
+  const size_t have = available_memory_bytes();
+  if (need > have) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%d faces need about %.1f GiB; this machine has %.1f GiB available", mesh.num_faces(),
+                  need / double(1u << 30), have / double(1u << 30));
+    throw InputError(source, "", buf);
+  }
+}
+
+}  // namespace polychrome
