@@ -1,0 +1,149 @@
+// polychrome serve — the engine as a local web server with the browser app.
+// Built only with the HTTP server (POLYCHROME_SERVER, cpp-httplib).
+#ifdef POLYCHROME_HAVE_SERVER
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include <pthread.h>
+
+#include "command.h"
+#include "demo.h"
+#include "http_server.h"
+#include "polychrome/error.h"
+#include "polychrome/io/read_mesh.h"
+#include "polychrome/scribbles.h"
+#include "session.h"
+#include "session_store.h"
+
+namespace polychrome::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ServeArgs {
+  std::string mesh, scribbles, host = "127.0.0.1", session_dir, web_dir;
+  int port = 8765;
+  bool basic = false, log = false;
+};
+
+int run_serve(const ServeArgs& a) {
+  const bool demo = a.mesh.empty();
+  const std::string mesh_path = demo ? default_demo_mesh() : a.mesh;
+  Mesh mesh = read_mesh(mesh_path);
+
+  const std::string dir = a.session_dir.empty() ? server::default_session_dir(mesh_path) : a.session_dir;
+  Scribbles initial;
+  std::string origin = "none (empty)";
+  if (!a.scribbles.empty()) {
+    initial = read_scribbles(a.scribbles);
+    validate_scribbles(initial, mesh, a.scribbles);
+    const std::string kept = server::keep_previous_scribbles(dir);
+    if (!kept.empty()) warn("the session's earlier scribbles were kept as " + kept);
+    origin = a.scribbles;
+  } else {
+    std::string warning;
+    if (auto resumed = server::resume_scribbles(dir, mesh, &warning)) {
+      initial = std::move(*resumed);
+      origin = "resumed from " + (fs::path(dir) / "scribbles.json").string();
+    } else {
+      if (!warning.empty()) warn(warning);
+      if (demo) {
+        try {
+          initial = read_scribbles(default_demo_scribbles());
+          validate_scribbles(initial, mesh, default_demo_scribbles());
+          origin = default_demo_scribbles();
+        } catch (const std::exception&) {
+          initial = {};  // the demo mesh without its strokes is still a demo
+        }
+      }
+    }
+  }
+
+  server::SessionOptions so;
+  so.mesh_name = fs::path(mesh_path).stem().string();
+  so.session_dir = dir;
+  so.colorizer.method = a.basic ? Method::Basic : Method::Full;
+  so.colorizer.progress = stderr_progress(common().quiet);
+
+  // Signals are taken by one thread (sigwait) that stops the server cleanly; every other
+  // thread (preprocessing, httplib's pool) inherits the blocked mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  server::Session session(std::move(mesh), std::move(initial), so);
+  server::HttpOptions ho;
+  ho.host = a.host;
+  ho.port = a.port;
+  ho.web_dir = a.web_dir;
+  ho.log_requests = a.log;
+  server::HttpServer http(session, ho);
+  http.bind();
+  std::cout << http.url() << std::endl;  // the first line of stdout, flushed: scripts read it
+  if (!common().quiet) {
+    std::cerr << "polychrome serve: " << mesh_path << " (" << session.mesh().num_vertices() << " vertices, "
+              << session.mesh().num_faces() << " faces)\n"
+              << "polychrome serve: scribbles: " << origin << "\n"
+              << "polychrome serve: session folder: " << dir << "\n"
+              << "polychrome serve: app: " << (http.web_dir().empty() ? "not built (see /)" : http.web_dir())
+              << "\npolychrome serve: open " << http.url() << " — Ctrl+C stops\n";
+  }
+  if (http.web_dir().empty())
+    warn("the web app is not built: cd web && npm install && npm run build (or set POLYCHROME_WEB_DIR)");
+
+  std::thread waiter([&http, signals] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    http.stop();
+  });
+  waiter.detach();
+  session.start();
+  http.run();
+  if (!common().quiet) std::cerr << "polychrome serve: stopped; the scribbles are in " << dir << "\n";
+  // A preprocessing still running has nothing left to serve: do not wait for it.
+  if (session.state() == server::SessionState::Preprocessing) {
+    std::fflush(nullptr);
+    std::_Exit(kOk);
+  }
+  return kOk;
+}
+
+Register reg{{"serve",
+              "Serve the interactive app: paint scribbles in the browser, colors update after each stroke",
+              [](CLI::App& sub) -> std::function<int()> {
+                auto a = std::make_shared<ServeArgs>();
+                sub.add_option("mesh", a->mesh,
+                               "Mesh to colorize: .obj .ply .off .stl (default: the demo mesh with its scribbles)");
+                sub.add_option("-s,--scribbles", a->scribbles,
+                               "Start from this scribble file instead of resuming the session (the session's "
+                               "earlier scribbles are kept as scribbles.previous.json)");
+                sub.add_option("-p,--port", a->port, "TCP port (default 8765; 0 = any free port)")
+                    ->check(CLI::Range(0, 65535));
+                sub.add_option("--host", a->host, "Address to listen on (default 127.0.0.1: this machine only)");
+                sub.add_option("--session-dir", a->session_dir,
+                               "Folder the scribbles are saved to after every change and resumed from (default "
+                               "$XDG_STATE_HOME/polychrome/sessions/<hash of the mesh path and bytes>, "
+                               "~/.local/state/... when XDG_STATE_HOME is unset)");
+                sub.add_option("--web-dir", a->web_dir,
+                               "Folder with the built app (default: $POLYCHROME_WEB_DIR, <binary>/web, the "
+                               "source tree's web/dist)");
+                sub.add_flag("--basic", a->basic, "Start with the Section 3 method (the app can switch)");
+                sub.add_flag("--log", a->log, "One line per request on stderr");
+                sub.footer(
+                    "The URL (http://HOST:PORT/) is the first line of stdout. Endpoints: GET /api/status, "
+                    "GET|PUT /api/scribbles, POST /api/undo, POST /api/redo, GET|PUT /api/method, "
+                    "GET /api/geometry, GET /api/colors, GET /api/valleys, GET /api/mesh.{ply,glb,obj,off}.\n"
+                    "Exit status: 0 after Ctrl+C / SIGTERM, 1 bad input or the port is taken, 2 bad usage.");
+                return [a]() { return run_serve(*a); };
+              },
+              40}};
+
+}  // namespace
+}  // namespace polychrome::cli
+
+#endif  // POLYCHROME_HAVE_SERVER

@@ -1,0 +1,445 @@
+// polychrome server — the colorization session (see session.h).
+#include "session.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "polychrome/error.h"
+#include "polychrome/io/write_mesh.h"
+
+namespace polychrome::server {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using clock_type = std::chrono::steady_clock;
+
+namespace {
+
+const char* method_name(Method m) { return m == Method::Basic ? "basic" : "full"; }
+
+const char* state_name(SessionState s) {
+  switch (s) {
+    case SessionState::Preprocessing: return "preprocessing";
+    case SessionState::Ready: return "ready";
+    case SessionState::Error: return "error";
+  }
+  return "error";
+}
+
+/// What a vertex shows before any stroke: the file's own color, else #808080.
+std::vector<Vec3> default_colors(const Mesh& mesh) {
+  if (mesh.colors && static_cast<int>(mesh.colors->size()) == mesh.num_vertices()) return *mesh.colors;
+  return std::vector<Vec3>(mesh.num_vertices(), Vec3::Constant(128.0 / 255.0));
+}
+
+double seconds_since(clock_type::time_point t) {
+  return std::chrono::duration<double>(clock_type::now() - t).count();
+}
+
+}  // namespace
+
+struct Session::Impl {
+  // Guards everything below except the progress fields.
+  mutable std::mutex mutex;
+  mutable std::condition_variable ready_cv;
+  std::thread worker;
+
+  SessionState state = SessionState::Preprocessing;
+  std::string error;
+  std::unique_ptr<Colorizer> colorizer;
+  Method method = Method::Full;
+
+  std::vector<Scribbles> history;  // history[cursor] is the current state
+  size_t cursor = 0;
+  long version = 0;
+
+  // The colors shown; `colored` tells whether they are the current scribbles' propagation.
+  std::vector<Vec3> colors;
+  bool colored = false;
+  std::string solve_error;
+  int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
+  double solve_seconds = 0;
+  std::vector<int> feature_triangles;  // what the colorizer was last given
+
+  std::string save_error;
+  bool saved = false;
+  clock_type::time_point started = clock_type::now();
+  double preprocess_seconds = 0;
+
+  // Progress of the preprocessing (its own lock: the callback runs in the worker thread).
+  mutable std::mutex progress_mutex;
+  std::string stage = "waiting";
+  double fraction = 0;
+
+  const Scribbles& current() const { return history[cursor]; }
+
+  /// Propagates `s` (lock held, colorizer present). On success the colors and counts are
+  /// replaced; when anything throws the colorizer gets its previous feature lines back and
+  /// the session is unchanged.
+  void solve(const Mesh& mesh, const Scribbles& s) {
+    Colorizer& c = *colorizer;
+    std::vector<int> ft = feature_line_triangles(c.mesh(), c.topology(), c.locator(), s);
+    const std::vector<int> previous_ft = feature_triangles;
+    const bool ft_changed = ft != feature_triangles;
+    try {
+      if (ft_changed) {
+        c.set_feature_triangles(ft);
+        feature_triangles = ft;
+      }
+      if (s.strokes.empty()) {
+        colors = default_colors(mesh);
+        constrained_vertices = labels = 0;
+        uncolored_vertices = mesh.num_vertices();
+        solve_seconds = 0;
+      } else {
+        Constraints k = scribble_constraints(c.mesh(), c.topology(), c.locator(), s);
+        Coloring out = c.solve(k);
+        if (static_cast<int>(out.vertex_colors.size()) != mesh.num_vertices())
+          throw SolverError("solve returned " + std::to_string(out.vertex_colors.size()) + " colors for " +
+                            std::to_string(mesh.num_vertices()) + " vertices");
+        colors = std::move(out.vertex_colors);
+        constrained_vertices = static_cast<int>(k.vertices.size());
+        labels = k.num_labels();
+        uncolored_vertices = out.uncolored_vertices;
+        solve_seconds = out.solve_seconds;
+      }
+      colored = true;
+      solve_error.clear();
+    } catch (...) {
+      if (ft_changed) {
+        try {
+          c.set_feature_triangles(previous_ft);
+        } catch (...) {
+        }
+        feature_triangles = previous_ft;
+      }
+      throw;
+    }
+  }
+
+  /// Writes the current scribbles atomically (lock held). A failure is reported in the status,
+  /// never thrown: the change itself stands.
+  void save(const std::string& path) {
+    if (path.empty()) return;
+    try {
+      std::error_code ec;
+      fs::create_directories(fs::path(path).parent_path(), ec);
+      const std::string text = scribbles_to_json(current());
+      atomic_write(path, [&](std::ostream& os) { os << text; });
+      saved = true;
+      save_error.clear();
+    } catch (const std::exception& e) {
+      saved = false;
+      save_error = e.what();
+      std::cerr << "polychrome serve: could not save the scribbles: " << e.what() << "\n";
+    }
+  }
+
+  /// Makes `s` the current state (lock held): solves it when ready, else keeps the colors
+  /// marked stale; pushes it after the cursor (dropping the redo states) and saves.
+  long commit_new(const Mesh& mesh, Scribbles s, size_t limit, const std::string& path) {
+    if (state == SessionState::Ready) solve(mesh, s);
+    else colored = false;
+    history.resize(cursor + 1);
+    history.push_back(std::move(s));
+    if (history.size() > std::max<size_t>(limit, 1) + 1) history.erase(history.begin());
+    cursor = history.size() - 1;
+    ++version;
+    save(path);
+    return version;
+  }
+
+  /// Moves the cursor to `to` (lock held), solving that state first when ready.
+  long move_to(const Mesh& mesh, size_t to, const std::string& path) {
+    if (state == SessionState::Ready) solve(mesh, history[to]);
+    else colored = false;
+    cursor = to;
+    ++version;
+    save(path);
+    return version;
+  }
+};
+
+Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
+    : mesh_(std::move(mesh)), options_(std::move(options)), impl_(std::make_unique<Impl>()) {
+  if (mesh_.num_vertices() == 0 || mesh_.num_triangles() == 0)
+    throw InputError(options_.mesh_name, "", "the mesh has no triangles");
+  validate_scribbles(initial, mesh_, "initial scribbles");
+  impl_->method = options_.colorizer.method;
+  impl_->history.push_back(std::move(initial));
+  impl_->colors = default_colors(mesh_);
+  impl_->save(scribbles_path());  // the session folder holds the state from the first moment
+}
+
+Session::~Session() {
+  if (impl_->worker.joinable()) impl_->worker.join();
+}
+
+void Session::start() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->worker.joinable() || impl_->state != SessionState::Preprocessing) return;
+  impl_->worker = std::thread([this] {
+    try {
+      preprocess();
+    } catch (const std::exception& e) {
+      // preprocess() has recorded the error in the status; the thread must not end the process.
+      std::cerr << "polychrome serve: preprocessing failed: " << e.what() << "\n";
+    }
+  });
+}
+
+void Session::preprocess() {
+  Impl& im = *impl_;
+  ColorizerOptions copt = options_.colorizer;
+  {
+    std::lock_guard<std::mutex> lock(im.mutex);
+    if (im.state != SessionState::Preprocessing || im.colorizer) return;
+    copt.method = im.method;
+    im.started = clock_type::now();
+  }
+  ProgressCallback chained = options_.colorizer.progress;
+  copt.progress = [&im, chained](const std::string& stage, double fraction) {
+    {
+      std::lock_guard<std::mutex> lock(im.progress_mutex);
+      im.stage = stage;
+      im.fraction = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+    }
+    if (chained) chained(stage, fraction);
+  };
+  {
+    std::lock_guard<std::mutex> lock(im.progress_mutex);
+    im.stage = "starting";
+    im.fraction = 0;
+  }
+  std::unique_ptr<Colorizer> c;
+  try {
+    c = std::make_unique<Colorizer>(mesh_, copt);
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(im.mutex);
+    im.state = SessionState::Error;
+    im.error = e.what();
+    im.preprocess_seconds = seconds_since(im.started);
+    im.ready_cv.notify_all();
+    throw;
+  }
+  std::lock_guard<std::mutex> lock(im.mutex);
+  im.preprocess_seconds = seconds_since(im.started);
+  im.colorizer = std::move(c);
+  if (im.colorizer->options().method != im.method) im.colorizer->set_method(im.method);
+  im.state = SessionState::Ready;
+  {
+    std::lock_guard<std::mutex> plock(im.progress_mutex);
+    im.stage = "done";
+    im.fraction = 1;
+  }
+  // The scribbles that arrived (or were resumed) while preprocessing: colorize them now. A
+  // state that cannot be solved keeps the default colors and says why in the status.
+  try {
+    im.solve(mesh_, im.current());
+    ++im.version;
+  } catch (const std::exception& e) {
+    im.solve_error = e.what();
+  }
+  im.ready_cv.notify_all();
+}
+
+bool Session::wait_ready(double timeout_seconds) const {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  impl_->ready_cv.wait_for(lock, std::chrono::duration<double>(timeout_seconds),
+                           [&] { return impl_->state != SessionState::Preprocessing; });
+  return impl_->state == SessionState::Ready;
+}
+
+SessionState Session::state() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->state;
+}
+
+std::string Session::scribbles_path() const {
+  if (options_.session_dir.empty()) return "";
+  return (fs::path(options_.session_dir) / "scribbles.json").string();
+}
+
+// ---------------------------------------------------------------- reading the state
+
+std::string Session::status_json() const {
+  const Impl& im = *impl_;
+  json j;
+  {
+    std::lock_guard<std::mutex> lock(im.progress_mutex);
+    j["stage"] = im.stage;
+    j["progress"] = im.fraction;
+  }
+  std::lock_guard<std::mutex> lock(im.mutex);
+  const Scribbles& s = im.current();
+  j["state"] = state_name(im.state);
+  j["error"] = im.error.empty() ? json(nullptr) : json(im.error);
+  j["mesh"] = {{"name", options_.mesh_name},
+               {"vertices", mesh_.num_vertices()},
+               {"faces", mesh_.num_faces()},
+               {"triangles", mesh_.num_triangles()}};
+  j["method"] = method_name(im.method);
+  j["version"] = im.version;
+  j["strokes"] = s.strokes.size();
+  j["feature_lines"] = s.feature_lines.size();
+  j["colored"] = im.colored;
+  j["constrained_vertices"] = im.constrained_vertices;
+  j["labels"] = im.labels;
+  j["uncolored_vertices"] = im.colored ? im.uncolored_vertices : mesh_.num_vertices();
+  j["solve_error"] = im.solve_error.empty() ? json(nullptr) : json(im.solve_error);
+  j["can_undo"] = im.cursor > 0;
+  j["can_redo"] = im.cursor + 1 < im.history.size();
+  json t = {{"solve", im.solve_seconds}};
+  if (im.state == SessionState::Preprocessing) {
+    t["elapsed"] = seconds_since(im.started);
+  } else {
+    t["preprocess"] = im.preprocess_seconds;
+  }
+  if (im.colorizer) {
+    const PreprocessTimings& p = im.colorizer->timings();
+    t["stages"] = {{"curvature", p.curvature}, {"descriptors", p.descriptors}, {"distances", p.distances},
+                   {"valleys", p.valleys},       {"field", p.field},             {"weights", p.weights},
+                   {"total", p.total}};
+  }
+  j["timings"] = t;
+  j["session"] = {{"file", scribbles_path()},
+                  {"saved", im.saved},
+                  {"save_error", im.save_error.empty() ? json(nullptr) : json(im.save_error)}};
+  return j.dump();
+}
+
+std::string Session::scribbles_json() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return scribbles_to_json(impl_->current());
+}
+
+Scribbles Session::scribbles() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->current();
+}
+
+long Session::version() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->version;
+}
+
+Method Session::method() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->method;
+}
+
+std::vector<Vec3> Session::colors() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->colors;
+}
+
+std::vector<std::uint8_t> Session::colors_rgb8(long* version) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const std::vector<Vec3>& c = impl_->colors;
+  std::vector<std::uint8_t> out(3 * c.size());
+  for (size_t v = 0; v < c.size(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      const double x = std::isfinite(c[v][k]) ? std::clamp(c[v][k], 0.0, 1.0) : 0.0;
+      out[3 * v + k] = static_cast<std::uint8_t>(std::lround(x * 255.0));
+    }
+  if (version) *version = impl_->version;
+  return out;
+}
+
+std::vector<int> Session::valley_triangles() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  const std::vector<char>& flags = impl_->colorizer->valley_triangles();
+  std::vector<int> out;
+  for (size_t t = 0; t < flags.size(); ++t)
+    if (flags[t]) out.push_back(static_cast<int>(t));
+  return out;
+}
+
+std::string Session::export_mesh(const std::string& format) const {
+  std::vector<Vec3> c = colors();  // copy under the lock; the mesh itself never changes
+  return write_mesh_to_string(format, mesh_, &c);
+}
+
+std::string Session::geometry_binary() const {
+  const std::uint32_t V = static_cast<std::uint32_t>(mesh_.num_vertices());
+  const std::uint32_t T = static_cast<std::uint32_t>(mesh_.num_triangles());
+  const std::uint32_t F = static_cast<std::uint32_t>(mesh_.num_faces());
+  const std::uint32_t header[6] = {0x4D4F4547u, 1u, V, T, F, 0u};
+  std::string out;
+  out.resize(sizeof header + 4 * (3 * size_t(V) + 3 * size_t(T) + size_t(T)));
+  char* p = out.data();
+  std::memcpy(p, header, sizeof header);  // x86/ARM little-endian hosts only (checked in tests)
+  p += sizeof header;
+  for (const Vec3& x : mesh_.positions)
+    for (int k = 0; k < 3; ++k) {
+      const float f = static_cast<float>(x[k]);
+      std::memcpy(p, &f, 4);
+      p += 4;
+    }
+  for (const Tri& t : mesh_.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t i = static_cast<std::uint32_t>(t[k]);
+      std::memcpy(p, &i, 4);
+      p += 4;
+    }
+  for (int f : mesh_.triangle_face) {
+    const std::uint32_t i = static_cast<std::uint32_t>(f);
+    std::memcpy(p, &i, 4);
+    p += 4;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- changing the state
+
+long Session::set_scribbles_json(const std::string& json_text, const std::string& source) {
+  return set_scribbles(parse_scribbles(json_text, source), source);
+}
+
+long Session::set_scribbles(const Scribbles& s, const std::string& source) {
+  validate_scribbles(s, mesh_, source);
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->commit_new(mesh_, s, options_.history_limit, scribbles_path());
+}
+
+long Session::undo() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->cursor == 0) throw HistoryError("nothing to undo");
+  return impl_->move_to(mesh_, impl_->cursor - 1, scribbles_path());
+}
+
+long Session::redo() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->cursor + 1 >= impl_->history.size()) throw HistoryError("nothing to redo");
+  return impl_->move_to(mesh_, impl_->cursor + 1, scribbles_path());
+}
+
+void Session::set_method(Method m) {
+  Impl& im = *impl_;
+  std::lock_guard<std::mutex> lock(im.mutex);
+  if (m == im.method) return;
+  const Method previous = im.method;
+  if (im.colorizer) {
+    im.colorizer->set_method(m);
+    try {
+      im.solve(mesh_, im.current());
+    } catch (...) {
+      im.colorizer->set_method(previous);
+      throw;
+    }
+  }
+  im.method = m;
+  ++im.version;
+}
+
+}  // namespace polychrome::server

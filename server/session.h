@@ -1,0 +1,104 @@
+// polychrome server — one colorization session: a mesh, its Colorizer (preprocessed in a
+// background thread), the current scribbles with an undo/redo history, the current colors,
+// and the scribble file saved atomically after every change.
+//
+// Every public method is safe to call from several threads at once (one mutex around the
+// session; the preprocessing itself runs without it, so status() answers while it runs).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "polychrome/mesh.h"
+#include "polychrome/propagation/colorizer.h"
+#include "polychrome/scribbles.h"
+
+namespace polychrome::server {
+
+struct SessionOptions {
+  std::string mesh_name = "mesh";  ///< shown in the status and in download file names
+  std::string session_dir;         ///< scribbles.json is saved here after each change ("": not saved)
+  ColorizerOptions colorizer;      ///< method and weights; `progress` is chained after the session's own
+  size_t history_limit = 1000;     ///< scribble states kept for undo
+};
+
+/// Where the preprocessing is.
+enum class SessionState { Preprocessing, Ready, Error };
+
+/// Thrown when an operation needs the preprocessing to be finished (HTTP 503).
+class NotReadyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Thrown for undo/redo with nothing to undo or redo (HTTP 409).
+class HistoryError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Session {
+ public:
+  /// Validates `initial` against the mesh (InputError) and keeps it as the first history state.
+  /// Nothing is computed until start() or preprocess().
+  Session(Mesh mesh, Scribbles initial, SessionOptions options);
+  ~Session();  ///< waits for a running preprocessing to finish
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// Starts the preprocessing in a background thread (returns at once).
+  void start();
+  /// Runs the preprocessing in this thread (tests, batch use). Throws what the Colorizer throws.
+  void preprocess();
+  /// Waits until the state is Ready or Error, at most `timeout_seconds`; true when Ready.
+  bool wait_ready(double timeout_seconds) const;
+  SessionState state() const;
+
+  /// The status as a JSON object: state, stage, progress, counts, timings, history, saving.
+  std::string status_json() const;
+
+  /// The current scribbles in the version-1 format.
+  std::string scribbles_json() const;
+  Scribbles scribbles() const;
+
+  /// Replaces the scribbles: parses (InputError on bad JSON or format), validates against the
+  /// mesh (InputError on out-of-range ids), solves when ready (the previous state is kept when
+  /// anything throws), pushes a history state and saves. Returns the new version number.
+  long set_scribbles_json(const std::string& json_text, const std::string& source = "request body");
+  long set_scribbles(const Scribbles& s, const std::string& source = "request body");
+  /// Steps through the history (HistoryError when there is nothing to undo / redo).
+  long undo();
+  long redo();
+  /// Switches between the Section 3 ("basic") and the full method and re-solves.
+  void set_method(Method m);
+  Method method() const;
+
+  /// Monotone counter of committed changes (scribbles, undo, redo, method).
+  long version() const;
+  /// #V × 3 bytes: the current vertex colors as RGB8 (the mesh's own / #808080 without strokes).
+  std::vector<std::uint8_t> colors_rgb8(long* version = nullptr) const;
+  /// The current colors in [0,1], as written by the CLI.
+  std::vector<Vec3> colors() const;
+  /// The triangles a valley (or a hand-drawn feature line) passes through, sorted (NotReadyError).
+  std::vector<int> valley_triangles() const;
+  /// The colored mesh as "ply" | "glb" | "obj" | "off" bytes (write_mesh_to_string).
+  std::string export_mesh(const std::string& format) const;
+  /// Binary geometry for the app, little-endian: header u32 × 6 = {0x4D4F4547 'GEOM', 1, V, T, F, 0},
+  /// then f32 positions[3V], u32 triangles[3T], u32 triangle_face[T].
+  std::string geometry_binary() const;
+
+  const Mesh& mesh() const { return mesh_; }
+  const SessionOptions& options() const { return options_; }
+  /// The file the scribbles are saved to ("" when not saved).
+  std::string scribbles_path() const;
+
+ private:
+  struct Impl;
+  const Mesh mesh_;
+  const SessionOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace polychrome::server

@@ -1,0 +1,318 @@
+// The server's session without HTTP: history, solving, saving, resuming, the binary geometry.
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "polychrome/error.h"
+#include "server_fixture.h"
+#include "session.h"
+#include "session_store.h"
+#include "static_files.h"
+
+namespace polychrome::test {
+namespace {
+
+namespace fs = std::filesystem;
+using server::Session;
+using server::SessionOptions;
+
+SessionOptions options_in(const std::string& dir) {
+  SessionOptions o;
+  o.mesh_name = "sphere";
+  o.session_dir = dir;
+  return o;
+}
+
+// Every color of a red/blue propagation is a convex combination of the two (algorithm notes:
+// the weights are a random walk's absorption probabilities): g = 0 and r + b = 255 (±1 rounding).
+void expect_red_blue_mixture(const std::vector<std::uint8_t>& rgb) {
+  for (size_t v = 0; 3 * v < rgb.size(); ++v) {
+    ASSERT_EQ(rgb[3 * v + 1], 0) << "vertex " << v;
+    ASSERT_NEAR(rgb[3 * v] + rgb[3 * v + 2], 255, 1) << "vertex " << v;
+  }
+}
+
+TEST(Session, StartsWithTheDefaultColorAndNoHistory) {
+  const std::string dir = temp_dir();
+  Session s(server_mesh(), {}, options_in(dir));
+  const auto rgb = s.colors_rgb8();
+  ASSERT_EQ(rgb.size(), 3u * 642u);
+  for (auto c : rgb) EXPECT_EQ(c, 128);
+  EXPECT_THROW(s.undo(), server::HistoryError);
+  EXPECT_THROW(s.redo(), server::HistoryError);
+  EXPECT_THROW(s.valley_triangles(), server::NotReadyError);
+  const auto st = nlohmann::json::parse(s.status_json());
+  EXPECT_EQ(st["state"], "preprocessing");
+  EXPECT_EQ(st["mesh"]["vertices"], 642);
+  EXPECT_EQ(st["mesh"]["faces"], 1280);
+  EXPECT_EQ(st["strokes"], 0);
+  EXPECT_FALSE(st["can_undo"].get<bool>());
+  // The empty initial state is saved at once.
+  EXPECT_TRUE(file_exists(dir + "/scribbles.json"));
+}
+
+TEST(Session, StrokesColorTheVerticesUnderThem) {
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(temp_dir()));
+  s.preprocess();
+  ASSERT_EQ(s.state(), server::SessionState::Ready);
+  s.set_scribbles_json(two_strokes_json(m));
+  const auto rgb = s.colors_rgb8();
+  expect_red_blue_mixture(rgb);
+  // One vertex of face 0 is constrained to pure red, one of the far face to pure blue.
+  auto has_pure = [&](int face, int r, int b) {
+    for (int k = m.face_offsets[face]; k < m.face_offsets[face + 1]; ++k) {
+      const int v = m.face_vertices[k];
+      if (rgb[3 * v] == r && rgb[3 * v + 2] == b) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has_pure(0, 255, 0));
+  EXPECT_TRUE(has_pure(far_face(m), 0, 255));
+  const auto st = nlohmann::json::parse(s.status_json());
+  EXPECT_EQ(st["strokes"], 2);
+  EXPECT_EQ(st["labels"], 2);
+  EXPECT_TRUE(st["colored"].get<bool>());
+  EXPECT_EQ(st["uncolored_vertices"], 0);
+  EXPECT_GE(st["constrained_vertices"].get<int>(), 2);
+}
+
+TEST(Session, InvalidScribblesKeepThePreviousState) {
+  const Mesh m = server_mesh();
+  const std::string dir = temp_dir();
+  Session s(m, {}, options_in(dir));
+  s.preprocess();
+  s.set_scribbles_json(two_strokes_json(m));
+  const std::string before = s.scribbles_json();
+  const auto colors_before = s.colors_rgb8();
+  const long version = s.version();
+  EXPECT_THROW(s.set_scribbles_json("{not json"), InputError);
+  EXPECT_THROW(s.set_scribbles_json(R"({"format": "something-else", "version": 1, "strokes": []})"), InputError);
+  EXPECT_THROW(s.set_scribbles_json(one_stroke_json(1280, "#00ff00")), InputError);  // face out of range
+  EXPECT_THROW(s.set_scribbles_json(one_stroke_json(-1, "#00ff00")), InputError);
+  EXPECT_EQ(s.scribbles_json(), before);
+  EXPECT_EQ(s.colors_rgb8(), colors_before);
+  EXPECT_EQ(s.version(), version);
+  EXPECT_EQ(parse_scribbles(read_text(dir + "/scribbles.json")).strokes.size(), 2u);
+}
+
+TEST(Session, UndoRedoWalkTheHistoryAndSaveEachStep) {
+  const Mesh m = server_mesh();
+  const std::string dir = temp_dir();
+  Session s(m, {}, options_in(dir));
+  s.preprocess();
+  s.set_scribbles_json(one_stroke_json(0, "#ff0000"));
+  const auto one = s.colors_rgb8();
+  s.set_scribbles_json(two_strokes_json(m));
+  const auto two = s.colors_rgb8();
+  EXPECT_NE(one, two);
+  auto saved_strokes = [&] { return parse_scribbles(read_text(dir + "/scribbles.json")).strokes.size(); };
+  EXPECT_EQ(saved_strokes(), 2u);
+  s.undo();
+  EXPECT_EQ(s.scribbles().strokes.size(), 1u);
+  EXPECT_EQ(s.colors_rgb8(), one);
+  EXPECT_EQ(saved_strokes(), 1u);
+  s.undo();
+  EXPECT_EQ(s.scribbles().strokes.size(), 0u);
+  for (auto c : s.colors_rgb8()) ASSERT_EQ(c, 128);
+  EXPECT_EQ(saved_strokes(), 0u);
+  EXPECT_THROW(s.undo(), server::HistoryError);
+  s.redo();
+  s.redo();
+  EXPECT_EQ(s.colors_rgb8(), two);
+  EXPECT_THROW(s.redo(), server::HistoryError);
+  // A new state after an undo drops the redo states.
+  s.undo();
+  s.set_scribbles_json(one_stroke_json(5, "#00ff00"));
+  EXPECT_THROW(s.redo(), server::HistoryError);
+}
+
+TEST(Session, ScribblesSentDuringPreprocessingAreColoredWhenReady) {
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(temp_dir()));
+  s.set_scribbles_json(two_strokes_json(m));  // before the preprocessing ran
+  EXPECT_FALSE(nlohmann::json::parse(s.status_json())["colored"].get<bool>());
+  for (auto c : s.colors_rgb8()) ASSERT_EQ(c, 128);
+  s.start();
+  ASSERT_TRUE(s.wait_ready(120));
+  EXPECT_TRUE(nlohmann::json::parse(s.status_json())["colored"].get<bool>());
+  expect_red_blue_mixture(s.colors_rgb8());
+}
+
+TEST(Session, MethodSwitchKeepsScribblesAndStaysInGamut) {
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(temp_dir()));
+  s.preprocess();
+  s.set_scribbles_json(two_strokes_json(m));
+  s.set_method(Method::Basic);
+  EXPECT_EQ(s.method(), Method::Basic);
+  expect_red_blue_mixture(s.colors_rgb8());
+  EXPECT_EQ(nlohmann::json::parse(s.status_json())["method"], "basic");
+  s.set_method(Method::Full);
+  expect_red_blue_mixture(s.colors_rgb8());
+}
+
+TEST(Session, FeatureLinesReachTheValleyTriangles) {
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(temp_dir()));
+  s.preprocess();
+  const auto before = s.valley_triangles();
+  nlohmann::json j = nlohmann::json::parse(two_strokes_json(m));
+  j["feature_lines"] = {{{"points", {{{"face", 100}, {"bary", {0.2, 0.3, 0.5}}}, {{"face", 130}, {"bary", {0.2, 0.3, 0.5}}}}}}};
+  s.set_scribbles_json(j.dump());
+  const auto after = s.valley_triangles();
+  // The triangles of faces 100 and 130 (one triangle per face here) are valley triangles now.
+  EXPECT_TRUE(std::binary_search(after.begin(), after.end(), 100));
+  EXPECT_TRUE(std::binary_search(after.begin(), after.end(), 130));
+  EXPECT_GT(after.size(), before.size());
+  s.undo();
+  EXPECT_EQ(s.valley_triangles(), before);
+}
+
+TEST(Session, GeometryBinaryHasTheDocumentedLayout) {
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(""));
+  const std::string g = s.geometry_binary();
+  const size_t V = 642, T = 1280;
+  ASSERT_EQ(g.size(), 24 + 4 * (3 * V + 3 * T + T));
+  std::uint32_t h[6];
+  std::memcpy(h, g.data(), sizeof h);
+  EXPECT_EQ(h[0], 0x4D4F4547u);
+  EXPECT_EQ(std::string(g.data(), 4), "GEOM");  // little-endian magic reads as text
+  EXPECT_EQ(h[1], 1u);
+  EXPECT_EQ(h[2], V);
+  EXPECT_EQ(h[3], T);
+  EXPECT_EQ(h[4], T);
+  float p[3];
+  std::memcpy(p, g.data() + 24 + 12 * 7, 12);
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(p[k], static_cast<float>(m.positions[7][k]));
+  std::uint32_t t[3];
+  std::memcpy(t, g.data() + 24 + 12 * V + 12 * 9, 12);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(t[k], static_cast<std::uint32_t>(m.triangles[9][k]));
+  std::uint32_t f;
+  std::memcpy(&f, g.data() + 24 + 12 * V + 12 * T + 4 * 11, 4);
+  EXPECT_EQ(f, 11u);
+}
+
+TEST(Session, NoSessionFolderMeansNothingIsWritten) {
+  Session s(server_mesh(), {}, options_in(""));
+  EXPECT_EQ(s.scribbles_path(), "");
+  s.set_scribbles_json(one_stroke_json(0, "#ff0000"));
+  EXPECT_EQ(nlohmann::json::parse(s.status_json())["session"]["file"], "");
+}
+
+TEST(Session, RefusesInitialScribblesThatDoNotFitTheMesh) {
+  EXPECT_THROW(Session(server_mesh(), parse_scribbles(one_stroke_json(5000, "#ff0000")), options_in("")), InputError);
+}
+
+TEST(Session, ConcurrentChangesAndReadsStayConsistent) {
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(temp_dir()));
+  s.preprocess();
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 4; ++i)
+    threads.emplace_back([&, i] {
+      for (int k = 0; k < 5; ++k) {
+        s.set_scribbles_json(one_stroke_json((i * 97 + k * 13) % 1280, i % 2 ? "#ff0000" : "#00ff00"));
+        (void)s.colors_rgb8();
+        (void)nlohmann::json::parse(s.status_json());
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(s.version(), 21);  // 20 changes + the solve of the initial state once ready
+  EXPECT_EQ(s.scribbles().strokes.size(), 1u);
+}
+
+// ---------------------------------------------------------------- session folders
+
+TEST(SessionStore, FingerprintFollowsPathAndBytes) {
+  const std::string dir = temp_dir();
+  write_text(dir + "/a.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  write_text(dir + "/b.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const std::string a = server::mesh_fingerprint(dir + "/a.off");
+  EXPECT_EQ(a.size(), 16u);
+  EXPECT_EQ(a, server::mesh_fingerprint(dir + "/a.off"));
+  EXPECT_NE(a, server::mesh_fingerprint(dir + "/b.off"));  // same bytes, other path
+  write_text(dir + "/a.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 2 0\n3 0 1 2\n");
+  EXPECT_NE(a, server::mesh_fingerprint(dir + "/a.off"));  // same path, other bytes
+  EXPECT_THROW(server::mesh_fingerprint(dir + "/missing.off"), InputError);
+}
+
+TEST(SessionStore, DefaultFolderHonorsXdgStateHome) {
+  const std::string dir = temp_dir();
+  write_text(dir + "/a.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const char* old = std::getenv("XDG_STATE_HOME");
+  const std::string saved = old ? old : "";
+  setenv("XDG_STATE_HOME", (dir + "/state").c_str(), 1);
+  EXPECT_EQ(server::default_session_dir(dir + "/a.off"),
+            dir + "/state/polychrome/sessions/" + server::mesh_fingerprint(dir + "/a.off"));
+  setenv("XDG_STATE_HOME", "relative/path", 1);  // the spec ignores relative values
+  EXPECT_NE(server::sessions_root().find("/.local/state/polychrome/sessions"), std::string::npos);
+  if (old) setenv("XDG_STATE_HOME", saved.c_str(), 1);
+  else unsetenv("XDG_STATE_HOME");
+}
+
+TEST(SessionStore, ResumesValidScribblesAndSetsBadOnesAside) {
+  const Mesh m = server_mesh();
+  const std::string dir = temp_dir();
+  std::string warning;
+  EXPECT_FALSE(server::resume_scribbles(dir, m, &warning));
+  EXPECT_EQ(warning, "");
+  write_text(dir + "/scribbles.json", two_strokes_json(m));
+  auto s = server::resume_scribbles(dir, m, &warning);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->strokes.size(), 2u);
+  // Out of range for this mesh: not resumed, kept beside.
+  write_text(dir + "/scribbles.json", one_stroke_json(99999, "#ff0000"));
+  EXPECT_FALSE(server::resume_scribbles(dir, m, &warning));
+  EXPECT_NE(warning.find("unusable"), std::string::npos) << warning;
+  EXPECT_FALSE(file_exists(dir + "/scribbles.json"));
+  EXPECT_TRUE(file_exists(dir + "/scribbles.json.unusable"));
+  // Given other scribbles, the session's are copied aside first.
+  write_text(dir + "/scribbles.json", two_strokes_json(m));
+  EXPECT_EQ(server::keep_previous_scribbles(dir), dir + "/scribbles.previous.json");
+  EXPECT_EQ(read_text(dir + "/scribbles.previous.json"), two_strokes_json(m));
+}
+
+// ---------------------------------------------------------------- static files
+
+TEST(StaticFiles, ResolvesOnlyRegularFilesInsideTheFolder) {
+  const std::string root = temp_dir();
+  const std::string web = root + "/web";
+  fs::create_directories(web + "/sub");
+  write_text(web + "/index.html", "x");
+  write_text(web + "/sub/a.js", "x");
+  write_text(web + "/.hidden", "x");
+  write_text(root + "/secret.txt", "x");
+  write_text(root + "/web-evil.txt", "x");  // shares the folder's name as a prefix
+  fs::create_symlink(root + "/secret.txt", web + "/link.txt");
+  const std::string canon = fs::canonical(web).string();
+  EXPECT_EQ(server::resolve_static_path(web, "/"), canon + "/index.html");
+  EXPECT_EQ(server::resolve_static_path(web, "/index.html"), canon + "/index.html");
+  EXPECT_EQ(server::resolve_static_path(web, "/sub/a.js"), canon + "/sub/a.js");
+  for (const char* bad : {"/../secret.txt", "/sub/../../secret.txt", "/sub/../index.html", "/./index.html",
+                          "//etc/passwd", "/sub//a.js", "/.hidden", "/link.txt", "/sub", "/missing.js",
+                          "/..\\secret.txt", "/%2e%2e/secret.txt", "/../web-evil.txt", "index.html", "",
+                          "/sub/a.js\n", "/C:/x"})
+    EXPECT_EQ(server::resolve_static_path(web, bad), "") << bad;
+  EXPECT_EQ(server::resolve_static_path("", "/index.html"), "");
+}
+
+TEST(StaticFiles, FindsTheFolderFromTheArgumentOrTheEnvironment) {
+  const std::string web = temp_dir();
+  write_text(web + "/index.html", "x");
+  EXPECT_EQ(server::find_web_dir(web), fs::canonical(web).string());
+  setenv("POLYCHROME_WEB_DIR", web.c_str(), 1);
+  EXPECT_EQ(server::find_web_dir(temp_dir()), fs::canonical(web).string());  // empty folder skipped
+  unsetenv("POLYCHROME_WEB_DIR");
+  EXPECT_EQ(server::mime_type("a/b.JS"), "application/javascript; charset=utf-8");
+  EXPECT_EQ(server::mime_type("index.html"), "text/html; charset=utf-8");
+  EXPECT_EQ(server::mime_type("x.bin"), "application/octet-stream");
+}
+
+}  // namespace
+}  // namespace polychrome::test
