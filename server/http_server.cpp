@@ -11,6 +11,7 @@
 #include <thread>
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <nlohmann/json.hpp>
 
 #include "polychrome/error.h"
@@ -146,6 +147,12 @@ void HttpServer::Impl::routes() {
   const size_t threads = static_cast<size_t>(std::max(2, options.threads));
   http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   http.set_payload_max_length(options.max_body_bytes);
+  // httplib's default also sets SO_REUSEPORT, which lets a second `serve` share a busy port
+  // (and split its requests): keep only SO_REUSEADDR, so a taken port is an error.
+  http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   http.set_default_headers({{"Cache-Control", "no-store"},
                             {"X-Content-Type-Options", "nosniff"},
                             {"Referrer-Policy", "no-referrer"}});

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "polychrome/error.h"
 #include "polychrome/io/read_mesh.h"
 #include "server_fixture.h"
 
@@ -373,7 +374,9 @@ TEST(Http, RequestsDuringPreprocessingAreAnswered) {
   auto v = c.Get("/api/valleys");
   ASSERT_TRUE(v);
   EXPECT_TRUE(v->status == 200 || v->status == 503) << v->status;
-  if (v->status == 503) EXPECT_TRUE(parse_body(v).contains("error"));
+  if (v->status == 503) {
+    EXPECT_TRUE(parse_body(v).contains("error"));
+  }
   ASSERT_TRUE(srv.ready());
   EXPECT_EQ(c.Get("/api/valleys")->status, 200);
 }

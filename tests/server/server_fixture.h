@@ -6,12 +6,13 @@
 #include <memory>
 #include <string>
 
-#include <httplib.h>
-#include <nlohmann/json.hpp>
-
+// Eigen before httplib: httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
 #include "http_server.h"
 #include "session.h"
 #include "test_support.h"
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
 
 namespace polychrome::test {
 

@@ -219,7 +219,7 @@ TEST(Session, ConcurrentChangesAndReadsStayConsistent) {
       for (int k = 0; k < 5; ++k) {
         s.set_scribbles_json(one_stroke_json((i * 97 + k * 13) % 1280, i % 2 ? "#ff0000" : "#00ff00"));
         (void)s.colors_rgb8();
-        (void)nlohmann::json::parse(s.status_json());
+        EXPECT_TRUE(nlohmann::json::parse(s.status_json()).is_object());
       }
     });
   for (auto& t : threads) t.join();
