@@ -1,0 +1,92 @@
+// polychrome — the color propagation of Sec. 3.2: Levin et al.'s constrained system, solved
+// once per label (algorithm notes §5).
+//
+// For every free vertex i the residual of Eq. (3) is set to zero, x_i − Σ_j k_ij x_j = 0, and
+// every constrained vertex keeps its value (identity row). One indicator per label is
+// propagated (K right-hand sides): P_k(v) is the probability that a random walk from v with
+// step probabilities k_ij is first absorbed at a scribble of label k, so every P row is a
+// convex combination, Σ_k P_k = 1, and colors Σ_k P_k·color_k stay inside the scribble colors'
+// hull. Because the system is linear and the indicator rows sum to 1, these colors are exactly
+// those of solving the Y, U and V channels separately (Levin's formulation).
+//
+// Symmetric weights (w_ij = w_ji, k_ij = w_ij / Σ_j w_ij): the free rows times Σ_j w_ij give the
+// SPD system L_ff x_f = −L_fc x_c of the weighted graph Laplacian (random walker). It is kept at
+// full size — constrained rows (and vertices in components without a scribble) are identity
+// rows — so the nonzero pattern never changes: analyzed once (CHOLMOD, in the constructor),
+// factorized numerically per constraint set (supernodal), and updated when only a few
+// constraints change (cholmod_rowdel / cholmod_rowadd on a simplicial LDLᵀ).
+// Non-symmetric weights (Eq. 4 literal): the reduced free system (I − K_ff) x_f = K_fc x_c is
+// factorized with UMFPACK for every constraint set.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "polychrome/propagation/weights.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+enum class FillOrdering {
+  Auto,   ///< CHOLMOD's default choice (AMD, METIS when AMD fills badly)
+  Amd,    ///< approximate minimum degree: fast analysis, more fill
+  Metis,  ///< nested dissection: slower analysis, ~2.5x fewer factorization flops on meshes
+};
+
+struct PropagationOptions {
+  FillOrdering ordering = FillOrdering::Metis;
+  /// Update the previous factorization instead of refactorizing when at most this many rows
+  /// change (constrained ↔ free); beyond it a supernodal refactorization is cheaper.
+  int max_incremental_rows = 1500;
+  bool incremental = true;  ///< false: every solve refactorizes
+  /// Reachability threshold for non-symmetric weights: k_ij below it count as 0 when finding
+  /// the vertices whose walk can reach a scribble.
+  double literal_zero = 1e-14;
+};
+
+/// What a solve returns.
+struct LabelProbabilities {
+  int num_labels = 0;
+  /// #V × K, row-major: P_k(v). Rows of uncolored vertices are 0; constrained rows are exact
+  /// indicators.
+  std::vector<double> p;
+  /// #V: 0 where no scribble is reachable (a component without scribble; for non-symmetric
+  /// weights also closed loops of the walk).
+  std::vector<char> colored;
+  int uncolored = 0;
+  bool incremental = false;   ///< the factorization was updated, not recomputed
+  int changed_rows = 0;       ///< rows updated (incremental) or the size of the system
+  double factor_seconds = 0;  ///< numerical factorization or update
+  double solve_seconds = 0;   ///< triangular solves
+};
+
+/// The propagation system of one mesh and one set of weights; solves for constraint sets.
+/// Not thread-safe (one caller at a time).
+class LabelPropagator {
+ public:
+  /// num_vertices = #V of the mesh topo was built from. Throws InputError on weights that do
+  /// not match topo, are negative or not finite.
+  LabelPropagator(const Topology& topo, int num_vertices, PropagationWeights weights,
+                  const PropagationOptions& options = {});
+  ~LabelPropagator();
+  LabelPropagator(LabelPropagator&&) noexcept;
+  LabelPropagator& operator=(LabelPropagator&&) noexcept;
+
+  /// vertices: constrained vertex ids (unique; any order), labels: their label in 0..K−1.
+  /// Throws InputError on bad ids/labels, SolverError when the system cannot be solved (e.g.
+  /// Eq. 4 literal weights making it singular).
+  LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels, int num_labels);
+
+  /// New weights on the same mesh (e.g. another method, new feature lines): keeps the symbolic
+  /// analysis, drops the factorization and cached results.
+  void set_weights(PropagationWeights weights);
+
+  const PropagationWeights& weights() const;
+  double analyze_seconds() const;  ///< the symbolic analysis done in the constructor
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace polychrome

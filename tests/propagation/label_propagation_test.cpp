@@ -1,0 +1,291 @@
+#include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "polychrome/error.h"
+#include "polychrome/propagation/label_propagation.h"
+#include "test_support.h"
+
+using namespace polychrome;
+
+namespace {
+
+PropagationWeights symmetric(const std::vector<double>& w) {
+  PropagationWeights p;
+  p.symmetric = true;
+  p.edge = w;
+  return p;
+}
+
+std::vector<double> random_weights(size_t n, unsigned seed, double lo = 0.01) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(lo, 1);
+  std::vector<double> w(n);
+  for (double& x : w) x = u(rng);
+  return w;
+}
+
+/// Dense reference: Levin's system with identity rows for constrained vertices, k_ij row-normalized.
+Eigen::MatrixXd dense_reference(const Topology& t, int n, const std::vector<double>& w, const std::vector<int>& cv,
+                                const std::vector<int>& cl, int K) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, K);
+  std::vector<int> lab(n, -1);
+  for (size_t q = 0; q < cv.size(); ++q) lab[cv[q]] = cl[q];
+  for (int i = 0; i < n; ++i) {
+    A(i, i) = 1;
+    if (lab[i] >= 0) {
+      B(i, lab[i]) = 1;
+      continue;
+    }
+    double sum = 0;
+    for (int r = t.ring_offset[i]; r < t.ring_offset[i + 1]; ++r) sum += w[t.ring_edge[r]];
+    for (int r = t.ring_offset[i]; r < t.ring_offset[i + 1]; ++r) A(i, t.ring_vertex[r]) -= w[t.ring_edge[r]] / sum;
+  }
+  return A.fullPivLu().solve(B);
+}
+
+double max_diff(const LabelProbabilities& a, const LabelProbabilities& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.p.size(); ++i) d = std::max(d, std::abs(a.p[i] - b.p[i]));
+  return d;
+}
+
+}  // namespace
+
+TEST(LabelPropagation, MatchesADenseSolveOfLevinsSystem) {
+  Mesh m = test::icosphere(2);  // 162 vertices
+  Topology t = build_topology(m);
+  auto w = random_weights(t.edges.size(), 2);
+  std::vector<int> cv = {0, 5, 17, 40, 41, 100}, cl = {0, 1, 2, 0, 1, 2};
+  LabelPropagator lp(t, m.num_vertices(), symmetric(w));
+  auto r = lp.solve(cv, cl, 3);
+  Eigen::MatrixXd ref = dense_reference(t, m.num_vertices(), w, cv, cl, 3);
+  for (int v = 0; v < m.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.p[v * 3 + k], ref(v, k), 1e-10);
+  EXPECT_EQ(r.uncolored, 0);
+}
+
+TEST(LabelPropagation, ConstrainedKeepTheirLabelRowsSumToOne) {
+  Mesh m = test::torus(2, 0.5, 30, 12);
+  Topology t = build_topology(m);
+  LabelPropagator lp(t, m.num_vertices(), symmetric(random_weights(t.edges.size(), 3, 1e-6)));
+  std::vector<int> cv = {3, 50, 51, 52, 200, 300}, cl = {0, 1, 1, 1, 2, 3};
+  auto r = lp.solve(cv, cl, 4);
+  for (size_t q = 0; q < cv.size(); ++q)
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(r.p[cv[q] * 4 + k], k == cl[q] ? 1.0 : 0.0);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    double sum = 0;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_GE(r.p[v * 4 + k], 0.0);
+      EXPECT_LE(r.p[v * 4 + k], 1.0);
+      sum += r.p[v * 4 + k];
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+  }
+}
+
+TEST(LabelPropagation, StripRampIsMonotoneAndAntisymmetric) {
+  // Left end label 0, right end label 1 on a strip of 20 quads with uniform weights. The strip
+  // is invariant under the half-turn (x, y) → (20 − x, 1 − y), which swaps the labels, so
+  // P1(x, y) + P1(20 − x, 1 − y) = 1; and P1 increases along x on both rows.
+  const int n = 20;
+  Mesh m = test::strip(n);
+  Topology t = build_topology(m);
+  for (bool literal : {false, true}) {
+    PropagationWeights w;
+    if (literal) {
+      w.symmetric = false;
+      w.ring.resize(t.ring_vertex.size());
+      for (int v = 0; v < m.num_vertices(); ++v)
+        for (int r = t.ring_offset[v]; r < t.ring_offset[v + 1]; ++r) w.ring[r] = 1.0 / t.degree(v);
+    } else {
+      w = symmetric(std::vector<double>(t.edges.size(), 1.0));
+    }
+    LabelPropagator lp(t, m.num_vertices(), w);
+    auto id = [&](int i, int j) { return j * (n + 1) + i; };
+    auto r = lp.solve({id(0, 0), id(0, 1), id(n, 0), id(n, 1)}, {0, 0, 1, 1}, 2);
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < n; ++i) EXPECT_LT(r.p[id(i, j) * 2 + 1], r.p[id(i + 1, j) * 2 + 1]) << i << "," << j;
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i <= n; ++i) EXPECT_NEAR(r.p[id(i, j) * 2 + 1] + r.p[id(n - i, 1 - j) * 2 + 1], 1.0, 1e-10);
+    EXPECT_NEAR(r.p[id(n / 2, 0) * 2 + 1] + r.p[id(n / 2, 1) * 2 + 1], 1.0, 1e-10);
+  }
+}
+
+TEST(LabelPropagation, OneLabelGivesOneEverywhere) {
+  Mesh m = test::icosphere(3);
+  Topology t = build_topology(m);
+  LabelPropagator lp(t, m.num_vertices(), symmetric(random_weights(t.edges.size(), 5)));
+  auto r = lp.solve({7, 8, 9}, {0, 0, 0}, 1);
+  for (int v = 0; v < m.num_vertices(); ++v) EXPECT_NEAR(r.p[v], 1.0, 1e-12);
+}
+
+TEST(LabelPropagation, ComponentWithoutScribbleIsUncolored) {
+  Mesh a = test::strip(4), b = test::strip(3);
+  Mesh m = a;
+  const int off = a.num_vertices();
+  for (const Vec3& p : b.positions) m.positions.push_back(p + Vec3(0, 5, 0));
+  for (const Tri& tri : b.triangles) m.add_face({tri[0] + off, tri[1] + off, tri[2] + off});
+  m.positions.push_back({9, 9, 9});  // an isolated vertex
+  Topology t = build_topology(m);
+  LabelPropagator lp(t, m.num_vertices(), symmetric(std::vector<double>(t.edges.size(), 1.0)));
+  auto r = lp.solve({0, 9}, {0, 1}, 2);
+  EXPECT_EQ(r.uncolored, b.num_vertices() + 1);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    EXPECT_EQ(r.colored[v], v < off);
+    if (v >= off) {
+      EXPECT_EQ(r.p[v * 2] + r.p[v * 2 + 1], 0.0);
+    }
+  }
+  // A scribble on the isolated vertex colors it alone.
+  auto r2 = lp.solve({0, m.num_vertices() - 1}, {0, 1}, 2);
+  EXPECT_EQ(r2.uncolored, b.num_vertices());
+  EXPECT_EQ(r2.p[(m.num_vertices() - 1) * 2 + 1], 1.0);
+}
+
+TEST(LabelPropagation, IncrementalEqualsFromScratch) {
+  Mesh m = test::torus(2, 0.6, 80, 30);  // 2400 vertices
+  Topology t = build_topology(m);
+  auto w = random_weights(t.edges.size(), 6, 1e-4);
+  auto stroke = [&](int i0, int len) {
+    std::vector<int> s;
+    for (int j = 0; j < len; ++j) s.push_back(((i0 + j) % 80) * 30 + (j * 7) % 30);
+    return s;
+  };
+  std::vector<std::vector<int>> strokes = {stroke(0, 10), stroke(20, 12), stroke(40, 8), stroke(60, 10)};
+  auto constraints = [&](const std::vector<int>& which, std::vector<int>* cv, std::vector<int>* cl) {
+    cv->clear(), cl->clear();
+    std::vector<int> lab(m.num_vertices(), -1);
+    for (int s : which)
+      for (int v : strokes[s]) lab[v] = s % 3;
+    for (int v = 0; v < m.num_vertices(); ++v)
+      if (lab[v] >= 0) cv->push_back(v), cl->push_back(lab[v]);
+  };
+  std::vector<int> cv, cl;
+  LabelPropagator session(t, m.num_vertices(), symmetric(w));
+  constraints({0, 1, 2}, &cv, &cl);
+  auto first = session.solve(cv, cl, 3);
+  EXPECT_FALSE(first.incremental);
+  // Add a stroke (rows deleted from the factor).
+  constraints({0, 1, 2, 3}, &cv, &cl);
+  auto added = session.solve(cv, cl, 3);
+  EXPECT_TRUE(added.incremental);
+  LabelPropagator fresh(t, m.num_vertices(), symmetric(w));
+  EXPECT_LT(max_diff(added, fresh.solve(cv, cl, 3)), 1e-9);
+  // Remove another stroke (rows added back), then change a label only.
+  constraints({0, 2, 3}, &cv, &cl);
+  auto removed = session.solve(cv, cl, 3);
+  EXPECT_TRUE(removed.incremental);
+  LabelPropagator fresh2(t, m.num_vertices(), symmetric(w));
+  EXPECT_LT(max_diff(removed, fresh2.solve(cv, cl, 3)), 1e-9);
+  cl[0] = (cl[0] + 1) % 3;
+  auto relabeled = session.solve(cv, cl, 3);
+  LabelPropagator fresh3(t, m.num_vertices(), symmetric(w));
+  EXPECT_LT(max_diff(relabeled, fresh3.solve(cv, cl, 3)), 1e-9);
+  // Back to an earlier set: same result.
+  constraints({0, 1, 2}, &cv, &cl);
+  EXPECT_LT(max_diff(session.solve(cv, cl, 3), first), 1e-9);
+  // Non-incremental option gives the same too.
+  PropagationOptions o;
+  o.incremental = false;
+  LabelPropagator plain(t, m.num_vertices(), symmetric(w), o);
+  constraints({1, 3}, &cv, &cl);
+  auto a = plain.solve(cv, cl, 3);
+  EXPECT_FALSE(a.incremental);
+  EXPECT_LT(max_diff(a, session.solve(cv, cl, 3)), 1e-9);
+}
+
+TEST(LabelPropagation, LiteralSingularSystemIsReportedOrSolved) {
+  // Each vertex puts (almost) all its weight on one neighbour that points back: 2-cycles the
+  // walk can never leave. Either the trapped vertices are left uncolored, or a SolverError says why.
+  Mesh m = test::strip(10);
+  Topology t = build_topology(m);
+  PropagationWeights w;
+  w.symmetric = false;
+  w.ring.assign(t.ring_vertex.size(), 0.0);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    // pair v with its partner across the strip (v ± 11) with weight 1 − δ, the rest δ.
+    const int partner = v < 11 ? v + 11 : v - 11;
+    const int deg = t.degree(v);
+    for (int r = t.ring_offset[v]; r < t.ring_offset[v + 1]; ++r)
+      w.ring[r] = t.ring_vertex[r] == partner ? 1.0 - 1e-300 * (deg - 1) : 1e-300;
+  }
+  LabelPropagator lp(t, m.num_vertices(), w);
+  try {
+    auto r = lp.solve({0, 10}, {0, 1}, 2);
+    // Only the pairs of the scribbled vertices can reach a scribble.
+    EXPECT_GT(r.uncolored, 0);
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      double sum = 0;
+      for (int k = 0; k < 2; ++k) sum += r.p[v * 2 + k];
+      EXPECT_NEAR(sum, r.colored[v] ? 1.0 : 0.0, 1e-9);
+    }
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("singular"), std::string::npos);
+  }
+  // Ill-conditioned but not exactly trapped (δ = 1e-15 leaks): must not return garbage.
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const int partner = v < 11 ? v + 11 : v - 11;
+    for (int r = t.ring_offset[v]; r < t.ring_offset[v + 1]; ++r)
+      w.ring[r] = t.ring_vertex[r] == partner ? 1.0 - 1e-15 * (t.degree(v) - 1) : 1e-15;
+  }
+  PropagationOptions o;
+  o.literal_zero = 0;
+  LabelPropagator lp2(t, m.num_vertices(), w, o);
+  try {
+    auto r = lp2.solve({0, 10}, {0, 1}, 2);
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      double sum = 0;
+      for (int k = 0; k < 2; ++k) sum += r.p[v * 2 + k];
+      EXPECT_NEAR(sum, r.colored[v] ? 1.0 : 0.0, 1e-6);
+    }
+  } catch (const SolverError&) {
+  }
+}
+
+TEST(LabelPropagation, LiteralMatchesDenseReference) {
+  Mesh m = test::icosphere(2);
+  Topology t = build_topology(m);
+  PropagationWeights w;
+  w.symmetric = false;
+  w.ring = random_weights(t.ring_vertex.size(), 8, 0.05);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    double s = 0;
+    for (int r = t.ring_offset[v]; r < t.ring_offset[v + 1]; ++r) s += w.ring[r];
+    for (int r = t.ring_offset[v]; r < t.ring_offset[v + 1]; ++r) w.ring[r] /= s;
+  }
+  std::vector<int> cv = {1, 30, 90}, cl = {0, 1, 1};
+  LabelPropagator lp(t, m.num_vertices(), w);
+  auto r = lp.solve(cv, cl, 2);
+  // Dense reference with the same non-symmetric k.
+  const int n = m.num_vertices();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(n, n), B = Eigen::MatrixXd::Zero(n, 2);
+  std::vector<int> lab(n, -1);
+  for (size_t q = 0; q < cv.size(); ++q) lab[cv[q]] = cl[q], B(cv[q], cl[q]) = 1;
+  for (int i = 0; i < n; ++i)
+    if (lab[i] < 0)
+      for (int r = t.ring_offset[i]; r < t.ring_offset[i + 1]; ++r) A(i, t.ring_vertex[r]) -= w.ring[r];
+  Eigen::MatrixXd X = A.fullPivLu().solve(B);
+  for (int v = 0; v < n; ++v)
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(r.p[v * 2 + k], X(v, k), 1e-10);
+}
+
+TEST(LabelPropagation, RejectsBadInput) {
+  Mesh m = test::strip(2);
+  Topology t = build_topology(m);
+  EXPECT_THROW(LabelPropagator(t, m.num_vertices(), symmetric({1.0})), InputError);
+  std::vector<double> w(t.edges.size(), 1.0);
+  w[1] = -1;
+  EXPECT_THROW(LabelPropagator(t, m.num_vertices(), symmetric(w)), InputError);
+  w[1] = std::nan("");
+  EXPECT_THROW(LabelPropagator(t, m.num_vertices(), symmetric(w)), InputError);
+  LabelPropagator lp(t, m.num_vertices(), symmetric(std::vector<double>(t.edges.size(), 1.0)));
+  EXPECT_THROW(lp.solve({0}, {2}, 2), InputError);
+  EXPECT_THROW(lp.solve({99}, {0}, 1), InputError);
+  EXPECT_THROW(lp.solve({1, 1}, {0, 0}, 1), InputError);
+  EXPECT_THROW(lp.solve({1}, {0, 0}, 1), InputError);
+  auto none = lp.solve({}, {}, 0);
+  EXPECT_EQ(none.uncolored, m.num_vertices());
+}
