@@ -193,6 +193,17 @@ test('a left-drag paints one stroke; colors update; Ctrl+Z removes it; Ctrl+Shif
   assert.equal((await serverScribbles()).strokes.length, 1);
 });
 
+test('the eyedropper picks the color under the cursor', async () => {
+  await page.locator('.swatch[data-color="#3cb44b"]').click();
+  assert.equal(await page.evaluate(() => window.polychrome.color), '#3cb44b');
+  await page.keyboard.press('i');
+  const b = await canvasBox();
+  await page.mouse.click(b.x + b.width / 2, b.y + b.height / 2);
+  assert.equal(await page.evaluate(() => window.polychrome.color), '#e6194b');
+  assert.equal(await page.locator('#color').inputValue(), '#e6194b');
+  await page.keyboard.press('p');
+});
+
 test('right-drag orbits without painting, shift-drag pans without painting', async () => {
   const n = (await settled()).strokes;
   const cam0 = await page.evaluate(() => 0);
@@ -260,6 +271,19 @@ test('the eraser removes the stroke under the cursor', async () => {
   assert.equal((await serverScribbles()).strokes.length, n - 1);
   await page.keyboard.press('Control+z');
   assert.equal((await settled()).strokes, n);
+  await page.keyboard.press('p');
+});
+
+test('a wide brush paints three parallel lines in one undoable step', async () => {
+  const n = (await settled()).strokes;
+  assert.equal(await page.evaluate(() => window.polychrome.tool), 'paint');
+  await page.locator('#brush').fill('24');
+  assert.equal(await page.evaluate(() => window.polychrome.brush), 24);
+  await drag(-60, -60, 60, -50);
+  assert.equal((await settled()).strokes, n + 3);
+  await page.keyboard.press('Control+z');
+  assert.equal((await settled()).strokes, n);
+  await page.locator('#brush').fill('6');
 });
 
 test('the feature-line tool adds a feature line; valleys can be shown', async () => {
@@ -309,4 +333,16 @@ test('the scribbles were saved to the session folder', async () => {
   const saved = JSON.parse(readFileSync(join(work, 'session', 'scribbles.json'), 'utf8'));
   assert.equal(saved.format, 'polychrome-scribbles');
   assert.deepEqual(saved.strokes, (await serverScribbles()).strokes);
+});
+
+test('a restarted serve resumes the session', async () => {
+  const expected = (await serverScribbles()).strokes;
+  server.kill('SIGTERM');
+  const code = await new Promise((r) => server.once('exit', r));
+  assert.equal(code, 0, 'SIGTERM ends serve with status 0');
+  ({ proc: server, url } = await startServer());
+  assert.deepEqual((await serverScribbles()).strokes, expected);
+  await page.goto(url);
+  await page.waitForSelector('body[data-loaded="1"]');
+  assert.equal(await page.evaluate(() => window.polychrome.scribbles.strokes.length), expected.length);
 });

@@ -456,6 +456,8 @@ function pickColor(hit) {
 
 // ---------------------------------------------------------------- pointer
 
+app.debug = { renderer, scene, camera, pick: (x, y) => pick(x, y) };
+
 canvas.addEventListener('pointerdown', (e) => {
   canvas.setPointerCapture(e.pointerId);
   if (controls.begin(e)) return;
