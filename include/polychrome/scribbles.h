@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,10 @@ struct Scribbles {
 /// numbers, bary >= 0 summing to 1 within 1e-6). Throws InputError("<source>: <place>: <problem>").
 /// An empty stroke list is allowed here; `colorize` refuses it.
 Scribbles parse_scribbles(const std::string& json_text, const std::string& source = "<scribbles>");
+/// Reads and parses a file; InputError("<path>: cannot read: <reason>") when it cannot be read.
 Scribbles read_scribbles(const std::string& path);
+/// The stroke's color as lower-case "#rrggbb": `color` when it is one, else `rgb` rounded.
+std::string stroke_color(const Stroke& s);
 /// Serializes to the version-1 format (round-trips through parse_scribbles).
 std::string scribbles_to_json(const Scribbles& s);
 /// Checks face and vertex ids against the mesh; throws InputError naming the stroke and point.
@@ -69,12 +73,31 @@ class SurfaceLocator {
   SurfaceLocator(const SurfaceLocator&) = delete;
   SurfaceLocator& operator=(const SurfaceLocator&) = delete;
   /// Closest point on the surface: returns the triangle and writes barycentric coords.
+  /// Returns -1 (bary = 0) for an empty mesh or a non-finite p.
   int closest_triangle(const Vec3& p, Vec3* bary) const;
+
+  /// The exact closest surface point (an AABB tree over the triangles, Ericson's routine).
+  struct Hit {
+    int triangle = -1;               ///< -1 when the mesh has no triangle or p is not finite
+    Vec3 bary = Vec3::Zero();        ///< barycentric coordinates in that triangle
+    Vec3 point = Vec3::Zero();       ///< the closest surface point
+    double distance = std::numeric_limits<double>::infinity();  ///< |p − point|
+  };
+  Hit closest(const Vec3& p) const;
+
+  /// Triangles of input face f (Mesh::triangle_face inverted), in triangle order; 0 / -1
+  /// for an id out of range.
+  int num_face_triangles(int face) const;
+  int face_triangle(int face, int k) const;
 
  private:
   struct Impl;
   Impl* impl_;
 };
+
+/// Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, Sec. 5.1.5);
+/// writes its barycentric coordinates. Zero-area triangles are handled (closest edge point).
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* bary);
 
 /// The triangles a polyline of scribble points passes through, in order, including the
 /// triangles crossed between consecutive points (a walk along the surface between them).
