@@ -162,6 +162,13 @@ inline size_t parse_int_prefix(std::string_view t, int64_t& out) {
   return static_cast<size_t>(ptr - t.data());
 }
 
+/// A number for an error message, as short as it reads exactly ("3", "1.5", "nan").
+inline std::string number(double v) {
+  char b[32];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
 /// A token shortened and made printable for an error message.
 std::string quote(std::string_view token);
 

@@ -89,7 +89,7 @@ Mesh read_obj(std::string_view bytes, const std::string& name, const ReadOptions
           fail(name, line_place(ln), "bad face vertex " + quote(tok));
         if (index == 0) fail(name, line_place(ln), "face vertex index 0 (OBJ indices start at 1)");
         if (index < 0) {
-          if (-index > nv)
+          if (index < -nv)
             fail(name, line_place(ln), "relative face index " + std::to_string(index) + " reaches before the first vertex (" +
                                            std::to_string(nv) + " vertices so far)");
           index = nv + index;

@@ -298,7 +298,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
         const Property& p = e.properties[k];
         if (p.is_list) {
           const double c = in.read(p.count_type, where);
-          if (!integral_in(c, 0, 4294967295.0)) fail(name, where(), "bad list length " + std::to_string(c));
+          if (!integral_in(c, 0, 4294967295.0)) fail(name, where(), "bad list length " + number(c));
           const uint64_t n = static_cast<uint64_t>(c);
           if (k != ilist) {
             in.skip(p.type, n, where);
@@ -314,7 +314,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
             for (uint64_t j = 0; j < n; ++j) {
               const double v = in.read(p.type, where);
               if (!integral_in(v, 0, nv - 1.0))
-                fail(name, where(), "vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
+                fail(name, where(), "vertex index " + number(v) + " out of range (" + std::to_string(nv) + " vertices)");
               ids[j] = static_cast<int>(v);
             }
             if (mesh.face_vertices.size() + n >= static_cast<size_t>(std::numeric_limits<int>::max()))
@@ -340,7 +340,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
                 continue;
               }
               if (!integral_in(v, 0, nv - 1.0))
-                fail(name, where(), "strip vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
+                fail(name, where(), "strip vertex index " + number(v) + " out of range (" + std::to_string(nv) + " vertices)");
               const int c = static_cast<int>(v);
               if (run >= 2) {
                 const int a = (run % 2 == 0) ? window[0] : window[1];
@@ -363,7 +363,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
         const double v = in.read(p.type, where);
         if (!is_vertex) continue;
         if (k == ix || k == iy || k == iz) {
-          if (!std::isfinite(v)) fail(name, where(), "non-finite coordinate " + p.name + " = " + std::to_string(v));
+          if (!std::isfinite(v)) fail(name, where(), "non-finite coordinate " + p.name + " = " + number(v));
           xyz[k == ix ? 0 : (k == iy ? 1 : 2)] = v;
         } else if (k == ir || k == ig || k == ib) {
           if (std::isnan(v)) fail(name, where(), "color " + p.name + " is NaN");

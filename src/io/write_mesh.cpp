@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstring>
+#include <limits>
 #include <sstream>
 
 #include "mesh_writers.h"
@@ -20,7 +21,7 @@ namespace {
 /// Collects output in a string and hands it to the stream in large blocks.
 class Out {
  public:
-  explicit Out(std::ostream& os) : os_(os) { buf_.reserve(kBlock + 256); }
+  explicit Out(std::ostream& os) : os_(os) {}
   ~Out() = default;
   void flush() {
     os_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
@@ -75,10 +76,14 @@ void write_ply(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
   int largest = 0;
   for (int f = 0; f < nf; ++f) largest = std::max(largest, mesh.face_size(f));
+  // Float coordinates, unless some coordinate is beyond float's range (it would become inf).
+  bool wide = false;
+  for (const Vec3& p : mesh.positions) wide = wide || p.cwiseAbs().maxCoeff() > std::numeric_limits<float>::max();
   Out out(os);
   out.text("ply\nformat binary_little_endian 1.0\ncomment written by polychrome\nelement vertex ");
   out.integer(nv);
-  out.text("\nproperty float x\nproperty float y\nproperty float z\n");
+  out.text(wide ? "\nproperty double x\nproperty double y\nproperty double z\n"
+                : "\nproperty float x\nproperty float y\nproperty float z\n");
   if (colors) out.text("property uchar red\nproperty uchar green\nproperty uchar blue\n");
   out.text("element face ");
   out.integer(nf);
@@ -87,9 +92,10 @@ void write_ply(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
                           : "\nproperty list int int vertex_indices\nend_header\n");
   for (int v = 0; v < nv; ++v) {
     const Vec3& p = mesh.positions[v];
-    out.raw(static_cast<float>(p.x()));
-    out.raw(static_cast<float>(p.y()));
-    out.raw(static_cast<float>(p.z()));
+    for (int k = 0; k < 3; ++k) {
+      if (wide) out.raw(p[k]);
+      else out.raw(static_cast<float>(p[k]));
+    }
     if (colors) {
       const Vec3& c = (*colors)[v];
       out.raw(to_byte(c.x()));
@@ -200,8 +206,14 @@ const std::vector<Vec3>* pick_colors(const std::string& target, const Mesh& mesh
 }
 
 /// Face ids in range: a writer must never emit a file its own reader refuses.
-void check_mesh(const std::string& target, const Mesh& mesh) {
+void check_mesh(const std::string& target, const std::string& format, const Mesh& mesh) {
   const int nv = mesh.num_vertices();
+  if ((format == "glb" || format == "gltf") && (mesh.positions.empty() || mesh.triangles.empty()))
+    throw InputError(target, "mesh", "glTF needs at least one vertex and one triangle");
+  if (format == "glb" || format == "gltf")
+    for (const Vec3& p : mesh.positions)
+      if (!(p.cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max()))
+        throw InputError(target, "mesh", "a coordinate beyond the float range (or non-finite) cannot be stored in glTF");
   if (mesh.face_offsets.empty() && !mesh.face_vertices.empty())
     throw InputError(target, "mesh", "face vertices without face offsets");
   for (int id : mesh.face_vertices)
@@ -223,7 +235,7 @@ void write_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec
   const Writer writer = writer_for(ext);
   if (!writer) throw InputError(path, "", "unknown output format '." + ext + "' (expected .ply, .obj, .off, .glb or .gltf)");
   const std::vector<Vec3>* colors = pick_colors(path, mesh, vertex_colors);
-  check_mesh(path, mesh);
+  check_mesh(path, ext, mesh);
   atomic_write(path, [&](std::ostream& os) { writer(os, mesh, colors); });
 }
 
@@ -233,7 +245,7 @@ std::string write_mesh_to_string(const std::string& format, const Mesh& mesh, co
   if (!writer) throw InputError("'" + format + "': unknown output format (expected ply, obj, off, glb or gltf)");
   const std::string target = "<" + format + " output>";
   const std::vector<Vec3>* colors = pick_colors(target, mesh, vertex_colors);
-  check_mesh(target, mesh);
+  check_mesh(target, format, mesh);
   std::ostringstream os(std::ios::binary);
   writer(os, mesh, colors);
   return std::move(os).str();

@@ -91,6 +91,8 @@ TEST(Refusal, ObjIndexZeroAndOutOfRange) {
   EXPECT_REFUSED("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 4\n", "big.obj", "line 5");
   EXPECT_REFUSED("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -4 1 2\n", "neg.obj", "line 4");
   EXPECT_REFUSED("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999\n", "huge.obj", "line 4");
+  EXPECT_REFUSED("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -9223372036854775808 1 2\n", "int64min.obj", "line 4");
+  EXPECT_REFUSED("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9223372036854775807\n", "int64max.obj", "line 4");
 }
 
 TEST(Refusal, ObjBadFaces) {

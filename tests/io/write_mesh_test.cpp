@@ -109,6 +109,15 @@ TEST(WriteMesh, PlyFacesOverTwoHundredFiftyFiveVertices) {
   EXPECT_EQ(r.num_triangles(), 298);
 }
 
+TEST(WriteMesh, PlyKeepsCoordinatesBeyondFloatRange) {
+  // Found by fuzz_off: 7.7e79 is a fine double but inf as a float; PLY switches to doubles.
+  Mesh m = polygon_mesh();
+  m.positions[1].z() = 7.7e79;
+  const Mesh r = read_mesh_from_memory(write_mesh_to_string("ply", m, nullptr), "wide.ply");
+  for (int v = 0; v < m.num_vertices(); ++v) EXPECT_EQ(r.positions[v], m.positions[v]);
+  EXPECT_THROW(write_mesh_to_string("glb", m, nullptr), InputError);
+}
+
 TEST(WriteMesh, NoColorsWritesPlainFormats) {
   const Mesh m = polygon_mesh();
   const std::string dir = test::temp_dir();
@@ -292,6 +301,15 @@ TEST(WriteMesh, GltfWithDataUri) {
   const std::string prefix = "data:application/octet-stream;base64,";
   ASSERT_EQ(uri.rfind(prefix, 0), 0u);
   check_gltf(j, base64_decode(uri.substr(prefix.size())), m, colors);
+}
+
+TEST(WriteMesh, GltfRefusesAMeshWithoutTriangles) {
+  Mesh m;
+  m.positions.emplace_back(0, 0, 0);
+  const std::string dir = test::temp_dir();
+  EXPECT_THROW(write_mesh(dir + "/e.glb", m), InputError);
+  EXPECT_THROW(write_mesh_to_string("glb", m, nullptr), InputError);
+  EXPECT_TRUE(dir_entries(dir).empty());
 }
 
 TEST(WriteMesh, Labels) {
