@@ -1,13 +1,14 @@
 // polychrome serve — the engine as a local web server with the browser app.
 // Built only with the HTTP server (POLYCHROME_SERVER, cpp-httplib).
 #ifdef POLYCHROME_HAVE_SERVER
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <thread>
 
-#include <pthread.h>
+#include <unistd.h>
 
 #include "command.h"
 #include "demo.h"
@@ -28,6 +29,13 @@ struct ServeArgs {
   int port = 8765;
   bool basic = false, log = false;
 };
+
+int g_signal_pipe[2] = {-1, -1};
+
+void on_signal(int) {
+  const char c = 's';
+  (void)!write(g_signal_pipe[1], &c, 1);  // async-signal-safe
+}
 
 int run_serve(const ServeArgs& a) {
   const bool demo = a.mesh.empty();
@@ -68,14 +76,6 @@ int run_serve(const ServeArgs& a) {
   so.colorizer.method = a.basic ? Method::Basic : Method::Full;
   so.colorizer.progress = stderr_progress(common().quiet);
 
-  // Signals are taken by one thread (sigwait) that stops the server cleanly; every other
-  // thread (preprocessing, httplib's pool) inherits the blocked mask.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-
   server::Session session(std::move(mesh), std::move(initial), so);
   server::HttpOptions ho;
   ho.host = a.host;
@@ -96,9 +96,19 @@ int run_serve(const ServeArgs& a) {
   if (http.web_dir().empty())
     warn("the web app is not built: cd web && npm install && npm run build (or set POLYCHROME_WEB_DIR)");
 
-  std::thread waiter([&http, signals] {
-    int sig = 0;
-    sigwait(&signals, &sig);
+  // SIGINT / SIGTERM stop the server cleanly. The handler only writes to a pipe (threads that
+  // libraries start before main, OpenBLAS's, may be the ones that receive the signal); a
+  // watcher thread reads it and stops the server.
+  if (pipe(g_signal_pipe) != 0) throw OutputError("serve: cannot create a pipe");
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::thread waiter([&http] {
+    char c;
+    while (read(g_signal_pipe[0], &c, 1) < 0 && errno == EINTR) {
+    }
     http.stop();
   });
   waiter.detach();
