@@ -14,17 +14,25 @@ export class ViewControls {
     element.addEventListener('wheel', (e) => this.wheel(e), { passive: false });
   }
 
-  /// Frames a bounding sphere from the front (+z), slightly from above.
-  frame(center, radius) {
+  /// Frames a bounding sphere, looking along the box's thinnest axis (the largest silhouette),
+  /// slightly from above; +y is up unless y is the thinnest axis (then +z is).
+  frame(center, radius, size = new THREE.Vector3(1, 1, 0)) {
     this.target.copy(center);
     this.radius = radius;
     const fov = THREE.MathUtils.degToRad(this.camera.fov);
-    const dist = (radius / Math.sin(fov / 2)) * 1.05;
-    const dir = new THREE.Vector3(0.0, 0.25, 1).normalize();
+    const s = [size.x, size.y, size.z];
+    const thin = s.indexOf(Math.min(...s));
+    // Fit the box's two visible extents into the view, then step back by half its depth.
+    const upAxis = thin === 1 ? 2 : 1, across = 3 - thin - upAxis;
+    const t = Math.tan(fov / 2);
+    const dist = Math.max(s[upAxis] / 2 / t, s[across] / 2 / (t * (this.camera.aspect || 1))) * 1.12 + s[thin] / 2;
+    const view = new THREE.Vector3().setComponent(thin, 1);
+    const up = thin === 1 ? new THREE.Vector3(0, 0, 1) : new THREE.Vector3(0, 1, 0);
+    const dir = view.addScaledVector(up, 0.25).normalize();
     this.camera.position.copy(center).addScaledVector(dir, dist);
     this.camera.near = dist / 100;
     this.camera.far = dist * 100;
-    this.camera.up.set(0, 1, 0);
+    this.camera.up.copy(up);
     this.camera.lookAt(this.target);
     this.camera.updateProjectionMatrix();
     this.onChange();

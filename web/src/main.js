@@ -102,7 +102,9 @@ function buildMesh(g) {
   for (let t = 0; t < g.T; ++t) if (first[g.triangleFace[t]] < 0) first[g.triangleFace[t]] = t;
   app.firstTriangle = first;
   bboxDiagonal = geom.boundingBox.min.distanceTo(geom.boundingBox.max) || 1;
-  controls.frame(geom.boundingSphere.center, geom.boundingSphere.radius);
+  resize();
+  const box = geom.boundingBox;
+  controls.frame(box.getCenter(new THREE.Vector3()), geom.boundingSphere.radius, box.getSize(new THREE.Vector3()));
 
   cursor = new THREE.Mesh(new THREE.RingGeometry(0.8, 1, 32),
     new THREE.MeshBasicMaterial({ color: 0xffffff, depthTest: false, transparent: true, opacity: 0.8 }));
@@ -166,11 +168,26 @@ function scribblePoint(hit) {
   return { face: f, bary: w };
 }
 
+const snapped = new WeakMap();  // position point → its closest surface point
+
 /// World position of a scribble point (for the overlay and the eraser); `normal`, when given,
 /// receives the surface normal there (zero for a free position).
 function pointPosition(p, normal = null) {
   if (normal) normal.set(0, 0, 0);
-  if (p.position) return new THREE.Vector3(...p.position);
+  if (p.position) {
+    // The server snaps a free position to the closest surface point: show it there too.
+    let snap = snapped.get(p);
+    if (!snap) {
+      const hit = mesh && mesh.geometry.boundsTree.closestPointToPoint(new THREE.Vector3(...p.position));
+      snap = hit ? { point: hit.point.clone(), triangle: hit.faceIndex } : { point: new THREE.Vector3(...p.position) };
+      snapped.set(p, snap);
+    }
+    if (normal && snap.triangle !== undefined) {
+      const [a, b, c] = triangleVertices(snap.triangle).map((v) => vertexPosition(v));
+      new THREE.Triangle(a, b, c).getNormal(normal);
+    }
+    return snap.point.clone();
+  }
   if (p.vertex !== undefined) {
     if (normal && mesh) normal.fromBufferAttribute(mesh.geometry.getAttribute('normal'), p.vertex);
     return vertexPosition(p.vertex);
