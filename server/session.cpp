@@ -41,6 +41,62 @@ std::vector<Vec3> default_colors(const Mesh& mesh) {
   return std::vector<Vec3>(mesh.num_vertices(), Vec3::Constant(128.0 / 255.0));
 }
 
+bool same_point(const ScribblePoint& a, const ScribblePoint& b) {
+  return a.kind == b.kind && a.face == b.face && a.bary == b.bary && a.vertex == b.vertex && a.position == b.position;
+}
+
+template <class Line>
+bool same_points(const Line& a, const Line& b) {
+  if (a.points.size() != b.points.size()) return false;
+  for (size_t i = 0; i < a.points.size(); ++i)
+    if (!same_point(a.points[i], b.points[i])) return false;
+  return true;
+}
+
+bool same_stroke(const Stroke& a, const Stroke& b) { return a.color == b.color && same_points(a, b); }
+bool same_line(const FeatureLine& a, const FeatureLine& b) { return same_points(a, b); }
+
+/// One history state. Strokes are shared with the states around it (each change usually
+/// adds or removes a few), so a long history costs little more than the strokes themselves.
+struct HistoryState {
+  std::vector<std::shared_ptr<const Stroke>> strokes;
+  std::vector<std::shared_ptr<const FeatureLine>> feature_lines;
+
+  Scribbles materialize() const {
+    Scribbles s;
+    s.strokes.reserve(strokes.size());
+    for (const auto& x : strokes) s.strokes.push_back(*x);
+    s.feature_lines.reserve(feature_lines.size());
+    for (const auto& x : feature_lines) s.feature_lines.push_back(*x);
+    return s;
+  }
+
+  /// `s` as a state, reusing `near`'s elements where they are equal (same order first, then any).
+  static HistoryState share(const Scribbles& s, const HistoryState* near) {
+    HistoryState h;
+    auto pick = [](const auto& items, const auto& pool, auto same) {
+      using Ptr = typename std::decay_t<decltype(pool)>::value_type;
+      std::vector<Ptr> out;
+      out.reserve(items.size());
+      size_t hint = 0;
+      for (const auto& item : items) {
+        Ptr found;
+        if (hint < pool.size() && same(*pool[hint], item)) found = pool[hint];
+        for (size_t k = 0; !found && k < pool.size(); ++k)
+          if (same(*pool[k], item)) found = pool[k];
+        if (found) ++hint;
+        out.push_back(found ? found : Ptr(std::make_shared<typename Ptr::element_type>(item)));
+      }
+      return out;
+    };
+    static const HistoryState empty;
+    const HistoryState& pool = near ? *near : empty;
+    h.strokes = pick(s.strokes, pool.strokes, same_stroke);
+    h.feature_lines = pick(s.feature_lines, pool.feature_lines, same_line);
+    return h;
+  }
+};
+
 double seconds_since(clock_type::time_point t) {
   return std::chrono::duration<double>(clock_type::now() - t).count();
 }
@@ -58,7 +114,8 @@ struct Session::Impl {
   std::unique_ptr<Colorizer> colorizer;
   Method method = Method::Full;
 
-  std::vector<Scribbles> history;  // history[cursor] is the current state
+  std::vector<HistoryState> history;  // history[cursor] is the current state
+  Scribbles scribbles;                // history[cursor], materialized
   size_t cursor = 0;
   long version = 0;
 
@@ -80,7 +137,7 @@ struct Session::Impl {
   std::string stage = "waiting";
   double fraction = 0;
 
-  const Scribbles& current() const { return history[cursor]; }
+  const Scribbles& current() const { return scribbles; }
 
   /// Propagates `s` (lock held, colorizer present). On success the colors and counts are
   /// replaced; when anything throws the colorizer gets its previous feature lines back and
@@ -149,10 +206,12 @@ struct Session::Impl {
   long commit_new(const Mesh& mesh, Scribbles s, size_t limit, const std::string& path) {
     if (state == SessionState::Ready) solve(mesh, s);
     else colored = false;
+    HistoryState h = HistoryState::share(s, &history[cursor]);
     history.resize(cursor + 1);
-    history.push_back(std::move(s));
+    history.push_back(std::move(h));
     if (history.size() > std::max<size_t>(limit, 1) + 1) history.erase(history.begin());
     cursor = history.size() - 1;
+    scribbles = std::move(s);
     ++version;
     save(path);
     return version;
@@ -160,9 +219,11 @@ struct Session::Impl {
 
   /// Moves the cursor to `to` (lock held), solving that state first when ready.
   long move_to(const Mesh& mesh, size_t to, const std::string& path) {
-    if (state == SessionState::Ready) solve(mesh, history[to]);
+    Scribbles s = history[to].materialize();
+    if (state == SessionState::Ready) solve(mesh, s);
     else colored = false;
     cursor = to;
+    scribbles = std::move(s);
     ++version;
     save(path);
     return version;
@@ -175,7 +236,8 @@ Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
     throw InputError(options_.mesh_name, "", "the mesh has no triangles");
   validate_scribbles(initial, mesh_, "initial scribbles");
   impl_->method = options_.colorizer.method;
-  impl_->history.push_back(std::move(initial));
+  impl_->history.push_back(HistoryState::share(initial, nullptr));
+  impl_->scribbles = std::move(initial);
   impl_->colors = default_colors(mesh_);
   impl_->save(scribbles_path());  // the session folder holds the state from the first moment
 }

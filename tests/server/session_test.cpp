@@ -131,6 +131,43 @@ TEST(Session, UndoRedoWalkTheHistoryAndSaveEachStep) {
   EXPECT_THROW(s.redo(), server::HistoryError);
 }
 
+TEST(Session, HistoryKeepsAtMostTheLimit) {
+  SessionOptions o = options_in("");
+  o.history_limit = 3;
+  Session s(server_mesh(), {}, o);
+  s.preprocess();
+  for (int k = 0; k < 6; ++k) s.set_scribbles_json(one_stroke_json(k, "#ff0000"));
+  for (int k = 0; k < 3; ++k) s.undo();
+  EXPECT_EQ(s.scribbles().strokes[0].points[0].face, 2);  // three steps back from face 5
+  EXPECT_THROW(s.undo(), server::HistoryError);
+  for (int k = 0; k < 3; ++k) s.redo();
+  EXPECT_EQ(s.scribbles().strokes[0].points[0].face, 5);
+}
+
+TEST(Session, HistoryStatesKeepTheirOwnStrokes) {
+  // Shared storage between states must not leak changes from one state into another.
+  const Mesh m = server_mesh();
+  Session s(m, {}, options_in(""));
+  s.preprocess();
+  Scribbles a = parse_scribbles(two_strokes_json(m));
+  s.set_scribbles(a);
+  Scribbles b = a;
+  b.strokes[0].color = "#00ff00";
+  b.strokes[0].rgb = Vec3(0, 1, 0);
+  b.strokes.push_back(a.strokes[1]);
+  s.set_scribbles(b);
+  Scribbles c = b;
+  c.strokes.erase(c.strokes.begin());
+  s.set_scribbles(c);
+  s.undo();
+  EXPECT_EQ(s.scribbles_json(), scribbles_to_json(b));
+  s.undo();
+  EXPECT_EQ(s.scribbles_json(), scribbles_to_json(a));
+  s.redo();
+  s.redo();
+  EXPECT_EQ(s.scribbles_json(), scribbles_to_json(c));
+}
+
 TEST(Session, ScribblesSentDuringPreprocessingAreColoredWhenReady) {
   const Mesh m = server_mesh();
   Session s(m, {}, options_in(temp_dir()));
