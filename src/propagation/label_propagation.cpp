@@ -5,6 +5,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <string>
@@ -22,6 +23,12 @@ constexpr const char* kWhere = "propagation/label_propagation";
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::string format_g(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
 }
 
 /// A cached result, keyed by its constraint set (for undo: removing the stroke just added).
@@ -353,7 +360,7 @@ struct LabelPropagator::Impl {
       if (num) umfpack_di_free_numeric(&num);
       throw SolverError(std::string(kWhere) +
                         ": Eq. 4 (literal weights) gives a singular propagation system (UMFPACK status " +
-                        std::to_string(status) + ", rcond " + std::to_string(rcond) +
+                        std::to_string(status) + ", rcond " + format_g(rcond) +
                         "): the weights concentrate on single neighbours and form closed loops; use the global weights");
     }
     out.factor_seconds = seconds_since(t0);

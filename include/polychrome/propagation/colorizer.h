@@ -11,8 +11,14 @@
 #include <string>
 #include <vector>
 
+#include <iosfwd>
+
+#include "polychrome/descriptors/spin_descriptors.h"
+#include "polychrome/field/valleys.h"
 #include "polychrome/mesh.h"
 #include "polychrome/progress.h"
+#include "polychrome/propagation/label_propagation.h"
+#include "polychrome/propagation/weights.h"
 #include "polychrome/scribbles.h"
 #include "polychrome/topology.h"
 
@@ -23,16 +29,19 @@ enum class Method {
   Full,   ///< Sections 3 + 4: penalized similarity ŝ_ij = s_ij (1 − P_ij) (Eq. 8)
 };
 
-/// How similarities become propagation weights k_ij (Eq. 4 and its measured variants).
-enum class WeightMode {
-  Literal,  ///< Eq. 4 as printed: k_ij ∝ exp(s_ij² / 2σ_i²), σ_i the 1-ring std-dev of s
-  Global,   ///< exp(−((1 − s_ij)/c)²), c = scale × median(1 − s) over the mesh (symmetric)
-};
+// WeightMode (Literal, Global) is declared in propagation/weights.h.
 
 struct ColorizerOptions {
   Method method = Method::Full;
   WeightMode weights = WeightMode::Global;
   // Further per-stage options live in the stage headers and are added here by the stages.
+  SpinOptions spin;                 ///< the descriptor of Sec. 3.1
+  /// Weights for `weights` (its mode field is ignored: `weights` decides). See weights.h.
+  WeightOptions weight_options;
+  /// Full: the global scale c comes from the unpenalized s instead of ŝ (notes §9: ŝ measured better).
+  bool scale_from_unpenalized = false;
+  ValleyOptions valleys;            ///< Sec. 4.2 valley faces
+  PropagationOptions solver;        ///< the linear system of Sec. 3.2
   ProgressCallback progress;  ///< optional; called during preprocessing
 };
 
@@ -76,6 +85,15 @@ class Colorizer {
   /// Convenience: scribbles → constraints (and feature lines) → solve.
   Coloring colorize(const Scribbles& scribbles);
 
+  /// The propagation probabilities of the last solve (#V × K, row-major; see LabelProbabilities).
+  const LabelProbabilities& last_probabilities() const;
+
+  /// The preprocessed state (everything but the mesh itself) in a binary stream, so that a
+  /// cache keyed by the mesh content can skip preprocessing. Loading checks a magic number, the
+  /// format version and the sizes against the mesh, and throws InputError on a mismatch.
+  void save_preprocessed(std::ostream& out) const;
+  static Colorizer load_preprocessed(const Mesh& mesh, std::istream& in, const ColorizerOptions& options = {});
+
   // What the algorithm sees (for `polychrome analyze` and the app's overlays).
   const std::vector<double>& mean_curvature() const;   ///< #V H(v)
   const std::vector<double>& similarity() const;       ///< #E s_ij (Eq. 2)
@@ -84,6 +102,7 @@ class Colorizer {
   const std::vector<Vec3>& field() const;              ///< #V unit feature-line field F(v) (0 where undefined)
 
  private:
+  Colorizer();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
