@@ -66,6 +66,8 @@ struct Constraints {
 };
 
 /// Locates scribble points on the mesh (closest surface point queries for positions).
+/// Exact (an AABB tree over the triangles, not a nearest-vertex approximation); keeps its own
+/// copy of the geometry; const queries are safe from several threads at once.
 class SurfaceLocator {
  public:
   explicit SurfaceLocator(const Mesh& mesh);
@@ -73,10 +75,10 @@ class SurfaceLocator {
   SurfaceLocator(const SurfaceLocator&) = delete;
   SurfaceLocator& operator=(const SurfaceLocator&) = delete;
   /// Closest point on the surface: returns the triangle and writes barycentric coords.
-  /// Returns -1 (bary = 0) for an empty mesh or a non-finite p.
+  /// Returns -1 (bary = 0) for an empty mesh or a non-finite p. `bary` may be null.
   int closest_triangle(const Vec3& p, Vec3* bary) const;
 
-  /// The exact closest surface point (an AABB tree over the triangles, Ericson's routine).
+  /// The exact closest surface point (Ericson's point-triangle routine on the tree's candidates).
   struct Hit {
     int triangle = -1;               ///< -1 when the mesh has no triangle or p is not finite
     Vec3 bary = Vec3::Zero();        ///< barycentric coordinates in that triangle

@@ -83,6 +83,12 @@ TEST(ScribbleConstraints, StrokeAlongARowConstrainsThatRow) {
   EXPECT_GE(xmax, 9.0);
   // Every cell crossed gives one of its row-5 corners: no more than one cell apart.
   for (std::size_t k = 0; k + 1 < c.vertices.size(); ++k) EXPECT_LE(c.vertices[k + 1] - c.vertices[k], 2);
+
+  // Just below the row: the cells crossed are those under it, and row 5 is again the closest.
+  s.strokes[0].points = {at(9.8, 4.95), at(0.2, 4.95)};
+  const Constraints below = scribble_constraints(g.mesh, g.topo, g.loc, s);
+  ASSERT_GE(below.vertices.size(), 6u);
+  for (int v : below.vertices) EXPECT_EQ(g.mesh.positions[v].y(), 5.0) << "vertex " << v << " is off the row";
 }
 
 TEST(ScribbleConstraints, StrokeAlongAColumnOnAPolygonMesh) {
