@@ -1,4 +1,6 @@
 // Every malformed input is refused with one InputError line "<file>: <place>: <problem>".
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "io_test_util.h"
@@ -260,4 +262,33 @@ TEST(Refusal, StlAscii) {
                  "nan.stl", "line 5");
   EXPECT_REFUSED("solid x\nfacet normal 0 0 1\nvertex 0 0 0\n", "noloop.stl", "line 3");
   EXPECT_REFUSED("solid x\nhello\n", "kw.stl", "line 2");
+}
+
+TEST(Refusal, MemoryLimitInEveryFormat) {
+  // Each file fits the limit by itself; the mesh it describes does not.
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const std::string off = "OFF\n3 1 0\n" + kTri + "3 0 1 2\n";
+  const std::string stl = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                          "endloop\nendfacet\nendsolid x\n";
+  const std::string bstl = binary_stl(1, 1);
+  for (const auto& [bytes, name] : {std::pair{obj, "m.obj"}, {off, "m.off"}, {stl, "m.stl"}, {bstl, "b.stl"}}) {
+    ASSERT_NO_THROW(read_mesh_from_memory(bytes, name)) << name;
+    ReadOptions tight;
+    tight.max_memory_bytes = bytes.size() + 40;
+    const std::string msg = test::read_error(bytes, name, tight);
+    EXPECT_EQ(msg.rfind(std::string(name) + ": ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("memory limit"), std::string::npos) << msg;
+  }
+}
+
+TEST(Refusal, MissingFileAndDirectory) {
+  const std::string dir = test::temp_dir();
+  try {
+    read_mesh(dir + "/absent.ply");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/absent.ply: cannot open: No such file or directory");
+  }
+  std::filesystem::create_directory(dir + "/d.obj");
+  EXPECT_THROW(read_mesh(dir + "/d.obj"), InputError);
 }
