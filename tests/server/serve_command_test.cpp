@@ -23,6 +23,13 @@ struct ServeProcess {
 
   /// Starts `polychrome serve args...` with stdout on a pipe; reads the first line.
   explicit ServeProcess(const std::vector<std::string>& args) {
+    // Everything the child needs is built before fork(): after it, only async-signal-safe calls.
+    std::string bin = binary();
+    std::vector<std::string> copy = args;
+    std::vector<char*> argv;
+    argv.push_back(bin.data());
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
     int fds[2];
     if (pipe(fds) != 0) return;
     pid = fork();
@@ -30,12 +37,6 @@ struct ServeProcess {
       dup2(fds[1], 1);
       close(fds[0]);
       close(fds[1]);
-      std::vector<char*> argv;
-      std::string bin = binary();
-      argv.push_back(bin.data());
-      std::vector<std::string> copy = args;
-      for (auto& a : copy) argv.push_back(a.data());
-      argv.push_back(nullptr);
       execv(bin.c_str(), argv.data());
       _exit(127);
     }
