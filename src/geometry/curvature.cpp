@@ -11,11 +11,17 @@
 #include <tbb/parallel_for.h>
 
 #include "checks.h"
+#include "curvature_frames.h"
 #include "polychrome/geometry/point_areas.h"
 
 namespace polychrome {
 
 namespace {
+
+using detail::diagonalize;
+using detail::project_curvature;
+using detail::project_dcurv;
+using detail::solve_spd;
 
 /// A triangle's tangent frame (t, b), normal t × b and the edges' (u, v) coordinates.
 struct FaceFrame {
@@ -38,82 +44,69 @@ FaceFrame face_frame(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
   return f;
 }
 
-/// trimesh2 rot_coord_sys: rotates (u, v) rigidly about (u×v)×n so that u×v becomes n.
-void rotate_frame(const Vec3& old_u, const Vec3& old_v, const Vec3& new_norm, Vec3& new_u, Vec3& new_v) {
-  new_u = old_u;
-  new_v = old_v;
-  const Vec3 old_norm = old_u.cross(old_v);
-  const double ndot = old_norm.dot(new_norm);
-  if (ndot <= -1.0 + 1e-12) {
-    new_u = -new_u;
-    new_v = -new_v;
-    return;
-  }
-  const Vec3 perp_old = new_norm - ndot * old_norm;
-  const Vec3 dperp = (old_norm + new_norm) / (1.0 + ndot);
-  new_u -= dperp * new_u.dot(perp_old);
-  new_v -= dperp * new_v.dot(perp_old);
+FaceFrame frame_of(const Mesh& mesh, int f) {
+  const Tri& tri = mesh.triangles[f];
+  return face_frame(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]);
 }
 
-/// trimesh2 proj_curv: the tensor (ku, kuv, kv) in frame (old_u, old_v) re-expressed in
-/// (new_u, new_v) after rotating the new frame into the old one's plane.
-void project_curvature(const Vec3& old_u, const Vec3& old_v, double ku, double kuv, double kv, const Vec3& new_u,
-                       const Vec3& new_v, double& nku, double& nkuv, double& nkv) {
-  Vec3 ru, rv;
-  rotate_frame(new_u, new_v, old_u.cross(old_v), ru, rv);
-  const double u1 = ru.dot(old_u), v1 = ru.dot(old_v), u2 = rv.dot(old_u), v2 = rv.dot(old_v);
-  nku = ku * u1 * u1 + kuv * (2.0 * u1 * v1) + kv * v1 * v1;
-  nkuv = ku * u1 * u2 + kuv * (u1 * v2 + u2 * v1) + kv * v1 * v2;
-  nkv = ku * u2 * u2 + kuv * (2.0 * u2 * v2) + kv * v2 * v2;
-}
+/// Fills c.dcurv from (k1, k2, d1, d2) (trimesh2 need_dcurv).
+void derivatives(const Mesh& mesh, const Topology& topo, const PointAreas& areas, Curvature& c) {
+  const int nv = mesh.num_vertices(), nt = mesh.num_triangles();
 
-/// trimesh2 proj_dcurv: third-order change of basis of (C111, C112, C122, C222).
-std::array<double, 4> project_dcurv(const Vec3& old_u, const Vec3& old_v, const std::array<double, 4>& d,
-                                    const Vec3& new_u, const Vec3& new_v) {
-  Vec3 ru, rv;
-  rotate_frame(new_u, new_v, old_u.cross(old_v), ru, rv);
-  const double u1 = ru.dot(old_u), v1 = ru.dot(old_v), u2 = rv.dot(old_u), v2 = rv.dot(old_v);
-  return {d[0] * u1 * u1 * u1 + d[1] * 3.0 * u1 * u1 * v1 + d[2] * 3.0 * u1 * v1 * v1 + d[3] * v1 * v1 * v1,
-          d[0] * u1 * u1 * u2 + d[1] * (u1 * u1 * v2 + 2.0 * u2 * u1 * v1) +
-              d[2] * (u2 * v1 * v1 + 2.0 * u1 * v1 * v2) + d[3] * v1 * v1 * v2,
-          d[0] * u1 * u2 * u2 + d[1] * (u2 * u2 * v1 + 2.0 * u1 * u2 * v2) +
-              d[2] * (u1 * v2 * v2 + 2.0 * u2 * v2 * v1) + d[3] * v1 * v2 * v2,
-          d[0] * u2 * u2 * u2 + d[1] * 3.0 * u2 * u2 * v2 + d[2] * 3.0 * u2 * v2 * v2 + d[3] * v2 * v2 * v2};
-}
-
-/// Solves the SPD normal equations; false when (numerically) singular.
-template <int N>
-bool solve_spd(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, 1>& rhs,
-               Eigen::Matrix<double, N, 1>& x) {
-  Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(A);
-  if (ldlt.info() != Eigen::Success) return false;
-  const auto& D = ldlt.vectorD();
-  const double dmax = D.cwiseAbs().maxCoeff();
-  if (!(dmax > 0) || !(D.minCoeff() > 1e-12 * dmax)) return false;
-  x = ldlt.solve(rhs);
-  return x.allFinite();
-}
-
-/// Jacobi rotation diagonalizing (ku, kuv, kv) in frame (u, v); trimesh2 diagonalize_curv
-/// (the frame already lies in the normal's plane, so no rotation is needed first).
-void diagonalize(const Vec3& u, const Vec3& v, double ku, double kuv, double kv, const Vec3& n, Vec3& d1, Vec3& d2,
-                 double& k1, double& k2) {
-  double c = 1, s = 0, tt = 0;
-  if (kuv != 0.0) {
-    const double h = 0.5 * (kv - ku) / kuv;
-    tt = (h < 0.0) ? 1.0 / (h - std::sqrt(1.0 + h * h)) : 1.0 / (h + std::sqrt(1.0 + h * h));
-    c = 1.0 / std::sqrt(1.0 + tt * tt);
-    s = tt * c;
-  }
-  k1 = ku - tt * kuv;
-  k2 = kv + tt * kuv;
-  if (std::fabs(k1) >= std::fabs(k2)) {
-    d1 = c * u - s * v;
-  } else {
-    std::swap(k1, k2);
-    d1 = s * u + c * v;
-  }
-  d2 = n.cross(d1);
+  // Per triangle: fit the derivative tensor to the variation of II along the edges.
+  std::vector<std::array<double, 4>> face_dc(nt);
+  std::vector<char> face_dc_ok(nt, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nt, 2048), [&](const tbb::blocked_range<int>& r) {
+    for (int f = r.begin(); f < r.end(); ++f) {
+      const FaceFrame fr = frame_of(mesh, f);
+      if (!fr.valid) continue;
+      const Tri& tri = mesh.triangles[f];
+      double fc[3][3];
+      for (int j = 0; j < 3; ++j) {
+        const int vj = tri[j];
+        project_curvature(c.d1[vj], c.d2[vj], c.k1[vj], 0.0, c.k2[vj], fr.t, fr.b, fc[j][0], fc[j][1], fc[j][2]);
+      }
+      double suu = 0, suv = 0, svv = 0;
+      Eigen::Vector4d m = Eigen::Vector4d::Zero();
+      for (int j = 0; j < 3; ++j) {
+        const int head = (j + 2) % 3, tail = (j + 1) % 3;
+        const double dL = fc[head][0] - fc[tail][0], dM = fc[head][1] - fc[tail][1], dN = fc[head][2] - fc[tail][2];
+        const double u = fr.u[j], v = fr.v[j];
+        suu += u * u, suv += u * v, svv += v * v;
+        m[0] += u * dL;
+        m[1] += v * dL + 2.0 * u * dM;
+        m[2] += 2.0 * v * dM + u * dN;
+        m[3] += v * dN;
+      }
+      Eigen::Matrix4d w;
+      w << suu, suv, 0, 0, suv, 2 * suu + svv, 2 * suv, 0, 0, 2 * suv, suu + 2 * svv, suv, 0, 0, suv, svv;
+      Eigen::Vector4d x;
+      if (!solve_spd<4>(w, m, x)) continue;
+      face_dc[f] = {x[0], x[1], x[2], x[3]};
+      face_dc_ok[f] = 1;
+    }
+  });
+  c.dcurv.assign(nv, {0, 0, 0, 0});
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) {
+      std::array<double, 4> acc = {0, 0, 0, 0};
+      double wsum = 0;
+      for (int i = topo.vertex_triangle_offset[v]; i < topo.vertex_triangle_offset[v + 1]; ++i) {
+        const int f = topo.vertex_triangles[i];
+        if (!face_dc_ok[f]) continue;
+        const double wt = areas.corner[f][detail::corner_of(mesh.triangles[f], v)];
+        if (!(wt > 0)) continue;
+        const FaceFrame fr = frame_of(mesh, f);
+        const auto d = project_dcurv(fr.t, fr.b, face_dc[f], c.d1[v], c.d2[v]);
+        for (int k = 0; k < 4; ++k) acc[k] += wt * d[k];
+        wsum += wt;
+      }
+      if (wsum > 0)
+        for (double& a : acc) a /= wsum;
+      const bool finite = std::isfinite(acc[0] + acc[1] + acc[2] + acc[3]);
+      c.dcurv[v] = finite ? acc : std::array<double, 4>{0, 0, 0, 0};
+    }
+  });
 }
 
 }  // namespace
@@ -131,10 +124,6 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
 
   const PointAreas areas = point_areas(mesh, topo);
   // Frames are recomputed where needed rather than stored: fresh memory is the slow part here.
-  auto frame_of = [&](int f) {
-    const Tri& tri = mesh.triangles[f];
-    return face_frame(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]);
-  };
   std::vector<std::array<double, 3>> face_ii(nt);  // (L, M, N) in (t, b)
   std::vector<char> face_ok(nt, 0);
 
@@ -142,7 +131,7 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
   tbb::parallel_for(tbb::blocked_range<int>(0, nt, 2048), [&](const tbb::blocked_range<int>& r) {
     for (int f = r.begin(); f < r.end(); ++f) {
       const Tri& tri = mesh.triangles[f];
-      const FaceFrame fr = frame_of(f);
+      const FaceFrame fr = frame_of(mesh, f);
       if (!fr.valid) continue;
       double suu = 0, suv = 0, svv = 0;
       Eigen::Vector3d m = Eigen::Vector3d::Zero();
@@ -189,7 +178,7 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
         if (!face_ok[f]) continue;
         const double wt = areas.corner[f][detail::corner_of(mesh.triangles[f], v)];
         if (!(wt > 0)) continue;
-        const FaceFrame fr = frame_of(f);
+        const FaceFrame fr = frame_of(mesh, f);
         double a, b, cc;
         project_curvature(fr.t, fr.b, face_ii[f][0], face_ii[f][1], face_ii[f][2], u, w, a, b, cc);
         ku += wt * a, kuv += wt * b, kv += wt * cc, wsum += wt;
@@ -199,63 +188,16 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
       diagonalize(u, w, ku, kuv, kv, n, c.d1[v], c.d2[v], c.k1[v], c.k2[v]);
     }
   });
-  if (!options.derivatives) return c;
-
-  // Per triangle: fit the derivative tensor to the variation of II along the edges.
-  std::vector<std::array<double, 4>> face_dc(nt);
-  std::vector<char> face_dc_ok(nt, 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, nt, 2048), [&](const tbb::blocked_range<int>& r) {
-    for (int f = r.begin(); f < r.end(); ++f) {
-      if (!face_ok[f]) continue;  // its II fit failed: the frame is degenerate too, or nearly
-      const FaceFrame fr = frame_of(f);
-      const Tri& tri = mesh.triangles[f];
-      double fc[3][3];
-      for (int j = 0; j < 3; ++j) {
-        const int vj = tri[j];
-        project_curvature(c.d1[vj], c.d2[vj], c.k1[vj], 0.0, c.k2[vj], fr.t, fr.b, fc[j][0], fc[j][1], fc[j][2]);
-      }
-      double suu = 0, suv = 0, svv = 0;
-      Eigen::Vector4d m = Eigen::Vector4d::Zero();
-      for (int j = 0; j < 3; ++j) {
-        const int head = (j + 2) % 3, tail = (j + 1) % 3;
-        const double dL = fc[head][0] - fc[tail][0], dM = fc[head][1] - fc[tail][1], dN = fc[head][2] - fc[tail][2];
-        const double u = fr.u[j], v = fr.v[j];
-        suu += u * u, suv += u * v, svv += v * v;
-        m[0] += u * dL;
-        m[1] += v * dL + 2.0 * u * dM;
-        m[2] += 2.0 * v * dM + u * dN;
-        m[3] += v * dN;
-      }
-      Eigen::Matrix4d w;
-      w << suu, suv, 0, 0, suv, 2 * suu + svv, 2 * suv, 0, 0, 2 * suv, suu + 2 * svv, suv, 0, 0, suv, svv;
-      Eigen::Vector4d x;
-      if (!solve_spd<4>(w, m, x)) continue;
-      face_dc[f] = {x[0], x[1], x[2], x[3]};
-      face_dc_ok[f] = 1;
-    }
-  });
-  c.dcurv.assign(nv, {0, 0, 0, 0});
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
-    for (int v = r.begin(); v < r.end(); ++v) {
-      std::array<double, 4> acc = {0, 0, 0, 0};
-      double wsum = 0;
-      for (int i = topo.vertex_triangle_offset[v]; i < topo.vertex_triangle_offset[v + 1]; ++i) {
-        const int f = topo.vertex_triangles[i];
-        if (!face_dc_ok[f]) continue;
-        const double wt = areas.corner[f][detail::corner_of(mesh.triangles[f], v)];
-        if (!(wt > 0)) continue;
-        const FaceFrame fr = frame_of(f);
-        const auto d = project_dcurv(fr.t, fr.b, face_dc[f], c.d1[v], c.d2[v]);
-        for (int k = 0; k < 4; ++k) acc[k] += wt * d[k];
-        wsum += wt;
-      }
-      if (wsum > 0)
-        for (double& a : acc) a /= wsum;
-      const bool finite = std::isfinite(acc[0] + acc[1] + acc[2] + acc[3]);
-      c.dcurv[v] = finite ? acc : std::array<double, 4>{0, 0, 0, 0};
-    }
-  });
+  if (options.derivatives) derivatives(mesh, topo, areas, c);
   return c;
+}
+
+void curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& c) {
+  detail::check_mesh_topology(mesh, topo, "geometry/curvature");
+  const size_t nv = mesh.positions.size();
+  if (c.k1.size() != nv || c.k2.size() != nv || c.d1.size() != nv || c.d2.size() != nv)
+    throw InputError("geometry/curvature", "curvature_derivatives", "curvature does not match the mesh");
+  derivatives(mesh, topo, point_areas(mesh, topo), c);
 }
 
 std::vector<double> mean_curvature(const Curvature& curvature) {

@@ -35,6 +35,10 @@ struct Curvature {
 Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals,
                                const CurvatureOptions& options = {});
 
+/// (Re)computes curvature.dcurv from its k1, k2, d1, d2 (the vertex normal being d1 × d2), e.g.
+/// after smooth_curvature(). Same fit and weights as principal_curvatures().
+void curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& curvature);
+
 /// #V mean curvature H = (k1 + k2) / 2 (convex positive: 1/r on a sphere of radius r).
 std::vector<double> mean_curvature(const Curvature& curvature);
 

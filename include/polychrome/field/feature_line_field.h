@@ -1,0 +1,57 @@
+// polychrome — the feature line field of Sec. 4.1-4.2: unit vectors near the valleys pointing
+// away from them, extended to the whole mesh as a harmonic field (Δf = 0, Eq. 5, per coordinate).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "polychrome/mesh.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+struct FieldOptions {
+  bool clamp_negative_cotan = true;  ///< w_ij ← max(w_ij, 0) in Eq. 5 (keeps the maximum principle; notes §6)
+  double max_abs_cot = 1e5;          ///< |cot| clamp for near-degenerate angles
+  double min_norm = 1e-8;            ///< |F| below this after the solve gives F = 0 (no direction)
+};
+
+struct FeatureLineField {
+  std::vector<Vec3> field;     ///< #V unit F(v), or 0 where undefined (no fixed vertex in its component, |F| tiny)
+  std::vector<char> boundary;  ///< #V 1 for the vertices with a prescribed direction (Dirichlet values)
+  int fixed_vertices = 0;      ///< count of boundary
+  int black_vertices = 0;      ///< marked vertices on no surrounding face (left free, Fig. 5's black)
+};
+
+/// Sec. 4.2. The vertices of the valley triangles are marked; a surrounding face has exactly two
+/// marked vertices a, m and one unmarked q. Its direction d = (q − a) − ((q − a)·ê)ê, ê = (m − a)/|m − a|
+/// (perpendicular to the marked edge in the face's plane, toward q; notes §8) is given to a and m,
+/// normalized; a marked vertex gets the normalized average of its faces' directions. Those are the
+/// Dirichlet values of Δf = 0 (Eq. 5, cotangent weights) solved for x, y, z with one sparse Cholesky
+/// factorization (CHOLMOD); other vertices, the black ones included, are free. The result is
+/// normalized per vertex. Vertices in components (of the graph of edges with non-zero weight)
+/// without a fixed vertex get F = 0. valley_triangles: #T flags. Throws InputError on a size
+/// mismatch, SolverError if the factorization fails.
+FeatureLineField feature_line_field(const Mesh& mesh, const Topology& topo, const std::vector<char>& valley_triangles,
+                                    const FieldOptions& options = {});
+
+/// The same computation for many valley sets on one mesh (hand-drawn feature lines, Fig. 9): the
+/// cotangent weights and CHOLMOD's symbolic analysis are computed once (the system keeps the
+/// pattern of the full Laplacian: fixed rows become identity rows), so each solve() costs one
+/// numeric factorization and three triangular solves. Keeps references to mesh and topo: they
+/// must outlive the solver.
+class FeatureLineFieldSolver {
+ public:
+  FeatureLineFieldSolver(const Mesh& mesh, const Topology& topo, const FieldOptions& options = {});
+  ~FeatureLineFieldSolver();
+  FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept;
+  FeatureLineFieldSolver& operator=(FeatureLineFieldSolver&&) noexcept;
+
+  FeatureLineField solve(const std::vector<char>& valley_triangles);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace polychrome

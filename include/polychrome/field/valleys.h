@@ -1,0 +1,46 @@
+// polychrome — the faces valleys pass through (Sec. 4.2, after Ohtake, Belyaev & Seidel 2004,
+// with the face test of rtsc draw_face_ridges; algorithm notes §2).
+#pragma once
+
+#include <vector>
+
+#include "polychrome/geometry/curvature.h"
+#include "polychrome/mesh.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+struct ValleyOptions {
+  double threshold = 0.1;         ///< strength τ = threshold / median edge (rtsc rv_thresh / feature_size)
+  bool extremum_test = true;      ///< keep a crossing only where |k1| has a maximum along d1 (rtsc test_rv)
+  bool reject_unorientable = true;  ///< drop faces whose d1 cannot be oriented consistently (CGAL umbilic test)
+  double min_component_strength = 0;  ///< prune edge-connected valley components with Σ|k1|·length below this (dimensionless)
+  // Smoothing before the test, for noisy scans (after trimesh2 diffuse.cc; geometry/diffusion.h):
+  // normals → refit the curvature → smooth its tensors → recompute the derivatives → smooth them.
+  // The σ used is the larger of the two settings; a σ below the 1-ring scale does nothing, so
+  // coarse meshes (b > ~1% of the diagonal, e.g. the PSB) are tested raw. Measured defaults:
+  // raw derivatives fail under the paper's 0.1%-of-diagonal noise (grooved plate precision 0.12;
+  // valleys on 4.3% of the PSB's faces instead of 2.2%); σ = 0.5% of the diagonal restores
+  // precision and recall > 0.85 on the plate. Set smoothing_diagonal = 0 for the raw test.
+  double smoothing = 0;               ///< σ in median edge lengths
+  double smoothing_diagonal = 0.005;  ///< σ as a fraction of the bounding-box diagonal
+  bool smooth_positions = false;      ///< instead: smooth a copy of the mesh, recompute all on it
+  bool smooth_normals = true;         ///< smooth the normals and refit the curvature from them
+  bool smooth_curvature = true;       ///< smooth the curvature tensors (derivatives are recomputed)
+  bool smooth_derivatives = true;     ///< smooth dcurv
+};
+
+/// #T flags: 1 for the triangles a valley passes through. With k1 = curv1 (|k1| >= |k2|, concave < 0),
+/// e = ∂k1/∂d1 = dcurv[0] and g = −e·d1 (points toward more concave curvature, independent of the
+/// sign of d1), a triangle is a valley face when
+///   (1) k1 < 0 at its three vertices (Ohtake: k_min < −|k_max|),
+///   (2) at least two of its edges (p, q) have a zero crossing g_p·g_q <= 0, and, with the extremum
+///       test, g_p·(q − p) >= 0 or g_q·(p − q) >= 0 (|k1| is a maximum, not a minimum, there),
+///   (3) |k1| interpolated at a crossing (at |e_p| / (|e_p| + |e_q|) from p), or at the centroid when
+///       all three edges cross, exceeds τ = threshold / median_edge.
+/// curvature must hold dcurv (CurvatureOptions::derivatives). Throws InputError on size mismatch or
+/// median_edge <= 0.
+std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const Curvature& curvature,
+                                   double median_edge, const ValleyOptions& options = {});
+
+}  // namespace polychrome

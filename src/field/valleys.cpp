@@ -1,0 +1,175 @@
+#include "polychrome/field/valleys.h"
+
+#include <cmath>
+#include <numeric>
+
+#include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
+
+#include "../geometry/checks.h"
+#include "polychrome/error.h"
+#include "polychrome/geometry/diffusion.h"
+#include "polychrome/geometry/normals.h"
+
+namespace polychrome {
+
+namespace {
+
+/// The test of valley_triangles() on one triangle; returns Σ|k1|·length of its valley segment(s),
+/// or a negative value when the triangle is not a valley face.
+double face_valley_strength(const Mesh& mesh, const Curvature& c, const Tri& tri, double tau,
+                            const ValleyOptions& o) {
+  for (int j = 0; j < 3; ++j)
+    if (!(c.k1[tri[j]] < 0.0)) return -1;  // (1) concave along d1 at all three vertices
+  if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) return -1;
+  if (o.reject_unorientable) {
+    const Vec3 &a = c.d1[tri[0]], &b = c.d1[tri[1]], &d = c.d1[tri[2]];
+    if (a.dot(b) * a.dot(d) * b.dot(d) < 0) return -1;
+  }
+  Vec3 g[3];
+  double e[3];
+  for (int j = 0; j < 3; ++j) {
+    e[j] = c.dcurv[tri[j]][0];
+    g[j] = -e[j] * c.d1[tri[j]];
+  }
+  const Vec3 p[3] = {mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]};
+  // z[j]: the edge (j, j+1) has a zero crossing (2).
+  bool z[3];
+  int crossings = 0;
+  for (int j = 0; j < 3; ++j) {
+    const int k = (j + 1) % 3;
+    z[j] = g[j].dot(g[k]) <= 0.0;
+    crossings += z[j];
+  }
+  if (crossings < 2) return -1;
+  if (o.extremum_test) {
+    crossings = 0;
+    for (int j = 0; j < 3; ++j) {
+      const int k = (j + 1) % 3;
+      z[j] = z[j] && (g[j].dot(p[k] - p[j]) >= 0.0 || g[k].dot(p[j] - p[k]) >= 0.0);
+      crossings += z[j];
+    }
+    if (crossings < 2) return -1;
+  }
+  // (3) strength at the crossings.
+  Vec3 x[3];
+  double kx[3];
+  for (int j = 0; j < 3; ++j) {
+    if (!z[j]) continue;
+    const int k = (j + 1) % 3;
+    const double den = std::fabs(e[j]) + std::fabs(e[k]);
+    const double w = den > 0 ? std::fabs(e[j]) / den : 0.5;  // fraction from vertex j
+    x[j] = (1 - w) * p[j] + w * p[k];
+    kx[j] = std::fabs((1 - w) * c.k1[tri[j]] + w * c.k1[tri[k]]);
+  }
+  double kmax = 0, strength = 0;
+  if (crossings == 3) {  // rtsc: all crossings joined to the centroid
+    const Vec3 centre = (p[0] + p[1] + p[2]) / 3.0;
+    const double kc = std::fabs(c.k1[tri[0]] + c.k1[tri[1]] + c.k1[tri[2]]) / 3.0;
+    kmax = kc;
+    for (int j = 0; j < 3; ++j) {
+      kmax = std::max(kmax, kx[j]);
+      strength += 0.5 * (kx[j] + kc) * (x[j] - centre).norm();
+    }
+  } else {
+    int a = -1, b = -1;
+    for (int j = 0; j < 3; ++j)
+      if (z[j]) (a < 0 ? a : b) = j;
+    kmax = std::max(kx[a], kx[b]);
+    strength = 0.5 * (kx[a] + kx[b]) * (x[a] - x[b]).norm();
+  }
+  if (!(kmax > tau)) return -1;
+  return std::isfinite(strength) ? strength : 0.0;
+}
+
+/// Removes edge-connected components of valley faces whose total strength is below min_strength.
+void prune_components(const Topology& topo, const std::vector<double>& strength, double min_strength,
+                      std::vector<char>& valley) {
+  const int nt = static_cast<int>(valley.size());
+  std::vector<int> comp(nt, -1), stack;
+  for (int s = 0; s < nt; ++s) {
+    if (!valley[s] || comp[s] >= 0) continue;
+    std::vector<int> members;
+    double total = 0;
+    comp[s] = s;
+    stack.push_back(s);
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      members.push_back(t);
+      total += strength[t];
+      for (int k = 0; k < 3; ++k) {
+        const int e = topo.triangle_edges[t][k];
+        if (e < 0) continue;
+        for (int i = topo.edge_triangle_offset[e]; i < topo.edge_triangle_offset[e + 1]; ++i) {
+          const int u = topo.edge_triangles[i];
+          if (valley[u] && comp[u] < 0) comp[u] = s, stack.push_back(u);
+        }
+      }
+    }
+    if (total < min_strength)
+      for (int t : members) valley[t] = 0;
+  }
+}
+
+}  // namespace
+
+std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const Curvature& curvature,
+                                   double median_edge, const ValleyOptions& o) {
+  const char* where = "field/valleys";
+  detail::check_mesh_topology(mesh, topo, where);
+  const size_t nv = mesh.positions.size();
+  if (curvature.k1.size() != nv || curvature.k2.size() != nv || curvature.d1.size() != nv ||
+      curvature.d2.size() != nv)
+    throw InputError(where, "curvature", "does not match the mesh");
+  if (curvature.dcurv.size() != nv)
+    throw InputError(where, "curvature", "has no derivatives (CurvatureOptions::derivatives)");
+  if (!(median_edge > 0) || !std::isfinite(median_edge))
+    throw InputError(where, "median_edge", "must be positive and finite");
+  if (!(o.threshold >= 0) || !std::isfinite(o.threshold)) throw InputError(where, "threshold", "must be >= 0");
+  for (double s : {o.smoothing, o.smoothing_diagonal, o.min_component_strength})
+    if (!std::isfinite(s) || s < 0) throw InputError(where, "options", "smoothing and pruning must be finite and >= 0");
+
+  // Optional smoothing on a copy (notes §2, "Noisy scans").
+  double sigma = std::max(o.smoothing * median_edge, o.smoothing_diagonal * bounding_box_diagonal(mesh));
+  if (sigma > 0 && smoothing_passes(mesh, topo, sigma) == 0) sigma = 0;  // below the 1-ring scale: a no-op
+  const Curvature* c = &curvature;
+  Curvature smoothed;
+  if (sigma > 0 && o.smooth_positions) {
+    Mesh copy;
+    copy.positions = smooth_positions(mesh, topo, sigma);
+    copy.triangles = mesh.triangles;  // the topology only reads the triangles
+    smoothed = principal_curvatures(copy, topo, vertex_normals(copy, topo));
+    c = &smoothed;
+  } else if (sigma > 0 && (o.smooth_normals || o.smooth_curvature || o.smooth_derivatives)) {
+    if (o.smooth_normals) {
+      std::vector<Vec3> n(nv);
+      for (size_t v = 0; v < nv; ++v) n[v] = curvature.d1[v].cross(curvature.d2[v]).normalized();
+      smoothed = principal_curvatures(mesh, topo, smooth_normals(mesh, topo, n, sigma),
+                                      CurvatureOptions{.derivatives = !o.smooth_curvature});
+    } else {
+      smoothed = curvature;
+    }
+    if (o.smooth_curvature) {
+      smooth_curvature(mesh, topo, smoothed, sigma);
+      curvature_derivatives(mesh, topo, smoothed);
+    }
+    if (o.smooth_derivatives) smooth_curvature_derivatives(mesh, topo, smoothed, sigma);
+    c = &smoothed;
+  }
+
+  const double tau = o.threshold / median_edge;
+  const int nt = mesh.num_triangles();
+  std::vector<char> valley(nt, 0);
+  std::vector<double> strength(nt, 0.0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nt, 4096), [&](const tbb::blocked_range<int>& r) {
+    for (int t = r.begin(); t < r.end(); ++t) {
+      const double s = face_valley_strength(mesh, *c, mesh.triangles[t], tau, o);
+      if (s >= 0) valley[t] = 1, strength[t] = s;
+    }
+  });
+  if (o.min_component_strength > 0) prune_components(topo, strength, o.min_component_strength, valley);
+  return valley;
+}
+
+}  // namespace polychrome

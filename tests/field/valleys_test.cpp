@@ -1,0 +1,142 @@
+#include "polychrome/field/valleys.h"
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "grooved_plate.h"
+#include "polychrome/error.h"
+#include "polychrome/geometry/edge_lengths.h"
+#include "polychrome/geometry/normals.h"
+#include "test_support.h"
+
+namespace polychrome {
+namespace {
+
+struct Scores {
+  double precision = 0, recall = 0, tolerant_precision = 0;
+  int detected = 0;
+};
+
+Scores score(const test::GroovedPlate& g, const ValleyOptions& o = {}) {
+  Topology t = build_topology(g.mesh);
+  Curvature c = principal_curvatures(g.mesh, t, vertex_normals(g.mesh, t));
+  auto v = valley_triangles(g.mesh, t, c, median_edge_length(g.mesh, t), o);
+  auto truth = g.groove_faces();
+  int tp = 0, n_truth = 0, near = 0;
+  Scores s;
+  for (int f = 0; f < g.mesh.num_triangles(); ++f) {
+    s.detected += v[f];
+    n_truth += truth[f];
+    tp += v[f] && truth[f];
+    near += v[f] && g.centroid_distance(f) < 1.5 * g.h();
+  }
+  s.precision = s.detected ? double(tp) / s.detected : 0;
+  s.recall = double(tp) / n_truth;
+  s.tolerant_precision = s.detected ? double(near) / s.detected : 0;
+  return s;
+}
+
+TEST(Valleys, GroovedPlateFindsTheGroove) {
+  Scores s = score(test::grooved_plate(100));
+  EXPECT_GT(s.precision, 0.95);
+  EXPECT_GT(s.recall, 0.95);
+}
+
+TEST(Valleys, GroovedPlateUnderNoiseWithDefaults) {
+  // Fig. 10a: Gaussian noise of 0.1% of the bounding-box diagonal (14% of an edge here).
+  for (unsigned seed : {1u, 2u}) {
+    Scores s = score(test::grooved_plate(100, 0.001, seed));
+    EXPECT_GT(s.precision, 0.8) << "seed " << seed << ", " << s.detected << " faces";
+    EXPECT_GT(s.recall, 0.8) << "seed " << seed;
+    EXPECT_GT(s.tolerant_precision, 0.95) << "seed " << seed;
+  }
+}
+
+TEST(Valleys, DenserNoisyPlateWithDefaults) {
+  // The same noise is 28% of an edge at 200 cells.
+  Scores s = score(test::grooved_plate(200, 0.001, 7));
+  EXPECT_GT(s.precision, 0.8) << s.detected << " faces";
+  EXPECT_GT(s.recall, 0.8);
+}
+
+TEST(Valleys, RawDerivativesFailUnderNoise) {
+  // Why smoothing is on by default: without it, noise makes valleys everywhere.
+  ValleyOptions raw;
+  raw.smoothing_diagonal = 0;
+  Scores s = score(test::grooved_plate(100, 0.001, 1), raw);
+  EXPECT_LT(s.precision, 0.5) << s.detected;
+}
+
+TEST(Valleys, RidgeIsNotAValley) {
+  // The same profile pointing up is a ridge; its feet are valleys, weaker (half the turn each).
+  auto g = test::grooved_plate(100, 0, 42, +1);
+  Topology t = build_topology(g.mesh);
+  Curvature c = principal_curvatures(g.mesh, t, vertex_normals(g.mesh, t));
+  auto v = valley_triangles(g.mesh, t, c, median_edge_length(g.mesh, t));
+  for (int f = 0; f < g.mesh.num_triangles(); ++f) {
+    if (v[f]) {
+      EXPECT_GT(g.centroid_distance(f), 3 * g.h()) << "valley face on the ridge: " << f;
+    }
+  }
+}
+
+TEST(Valleys, ConvexAndUmbilicShapesHaveNone) {
+  for (const Mesh& m : {test::icosphere(4, 1.0), test::cylinder(1, 3, 60, 30)}) {
+    Topology t = build_topology(m);
+    Curvature c = principal_curvatures(m, t, vertex_normals(m, t));
+    auto v = valley_triangles(m, t, c, median_edge_length(m, t));
+    int n = 0;
+    for (char x : v) n += x;
+    EXPECT_EQ(n, 0);
+  }
+}
+
+TEST(Valleys, ScaleInvariant) {
+  auto g = test::grooved_plate(60);
+  Topology t = build_topology(g.mesh);
+  ValleyOptions o;
+  o.smoothing_diagonal = 0;
+  auto detect = [&](const Mesh& m) {
+    Curvature c = principal_curvatures(m, t, vertex_normals(m, t));
+    return valley_triangles(m, t, c, median_edge_length(m, t), o);
+  };
+  auto ref = detect(g.mesh);
+  int n = 0;
+  for (char x : ref) n += x;
+  ASSERT_GT(n, 0);
+  for (double s : {1e-4, 1e4}) {
+    Mesh m = g.mesh;
+    for (Vec3& p : m.positions) p *= s;
+    EXPECT_EQ(detect(m), ref) << s;
+  }
+}
+
+TEST(Valleys, PruningRemovesWeakComponents) {
+  auto g = test::grooved_plate(100, 0.001, 3);
+  ValleyOptions raw;
+  raw.smoothing_diagonal = 0;
+  Scores unpruned = score(g, raw);
+  raw.min_component_strength = 1.0;
+  Scores pruned = score(g, raw);
+  EXPECT_LT(pruned.detected, unpruned.detected / 2);
+  EXPECT_GT(pruned.tolerant_precision, unpruned.tolerant_precision);
+  raw.min_component_strength = 1e9;
+  EXPECT_EQ(score(g, raw).detected, 0);
+}
+
+TEST(Valleys, RejectsBadInput) {
+  auto g = test::grooved_plate(10);
+  Topology t = build_topology(g.mesh);
+  auto n = vertex_normals(g.mesh, t);
+  Curvature no_d = principal_curvatures(g.mesh, t, n, CurvatureOptions{.derivatives = false});
+  EXPECT_THROW(valley_triangles(g.mesh, t, no_d, 0.1), InputError);
+  Curvature c = principal_curvatures(g.mesh, t, n);
+  EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.0), InputError);
+  ValleyOptions bad;
+  bad.smoothing = -1;
+  EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.1, bad), InputError);
+}
+
+}  // namespace
+}  // namespace polychrome
