@@ -21,11 +21,8 @@
 #include "polychrome/geometry/curvature.h"
 #include "polychrome/geometry/edge_lengths.h"
 #include "polychrome/geometry/normals.h"
-#if __has_include("polychrome/field/feature_line_field.h") && __has_include("polychrome/field/penalties.h")
 #include "polychrome/field/feature_line_field.h"
 #include "polychrome/field/penalties.h"
-#define POLYCHROME_HAVE_FIELD 1
-#endif
 
 namespace polychrome {
 
@@ -59,6 +56,7 @@ struct Colorizer::Impl {
   std::vector<Vec3> field;             // #V F(v)
   std::vector<double> penalty;         // #E P (Eq. 7); zeros until Full is computed
   PropagationWeights basic_weights, full_weights;
+  std::unique_ptr<FeatureLineFieldSolver> field_solver;  // keeps its analysis for new feature lines
   std::unique_ptr<LabelPropagator> propagator;
   Method active = Method::Basic;  // whose weights the propagator holds
   LabelProbabilities last;
@@ -105,17 +103,15 @@ struct Colorizer::Impl {
     valleys = detected_valleys;
     valleys.resize(mesh.num_triangles(), 0);
     for (int t : feature_triangles) valleys[t] = 1;
-#ifdef POLYCHROME_HAVE_FIELD
     auto t0 = std::chrono::steady_clock::now();
     progress("field", 0);
-    auto f = feature_line_field(mesh, topo, valleys, options.field);
-    field = std::move(f.field);
-    penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
+    if (!field_solver) field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field);
+    field = field_solver->solve(valleys).field;
+    // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
+    if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
+    else penalty.assign(topo.edges.size(), 0.0);
     progress("field", 1);
     timings.field = seconds_since(t0);
-#else
-    throw SolverError(std::string(kWhere) + ": the full method needs the feature-line field, not built yet");
-#endif
   }
 
   /// Curvature derivatives, valleys, field, penalties: everything Sec. 4 adds.

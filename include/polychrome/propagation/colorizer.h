@@ -14,6 +14,7 @@
 #include <iosfwd>
 
 #include "polychrome/descriptors/spin_descriptors.h"
+#include "polychrome/field/feature_line_field.h"
 #include "polychrome/field/valleys.h"
 #include "polychrome/mesh.h"
 #include "polychrome/progress.h"
@@ -41,6 +42,7 @@ struct ColorizerOptions {
   /// Full: the global scale c comes from the unpenalized s instead of ŝ (notes §9: ŝ measured better).
   bool scale_from_unpenalized = false;
   ValleyOptions valleys;            ///< Sec. 4.2 valley faces
+  FieldOptions field;               ///< Sec. 4.2 feature-line field
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
   ProgressCallback progress;  ///< optional; called during preprocessing
 };

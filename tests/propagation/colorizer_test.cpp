@@ -1,0 +1,226 @@
+#include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "polychrome/error.h"
+#include "polychrome/propagation/colorizer.h"
+#include "test_support.h"
+
+using namespace polychrome;
+
+namespace {
+
+Stroke vertex_stroke(const std::string& color, const Vec3& rgb, const std::vector<int>& vertices) {
+  Stroke s;
+  s.color = color;
+  s.rgb = rgb;
+  for (int v : vertices) {
+    ScribblePoint p;
+    p.kind = ScribblePoint::Kind::Vertex;
+    p.vertex = v;
+    s.points.push_back(p);
+  }
+  return s;
+}
+
+Constraints constraints_of(const Colorizer& c, const Scribbles& s) {
+  return scribble_constraints(c.mesh(), c.topology(), c.locator(), s);
+}
+
+ColorizerOptions basic() {
+  ColorizerOptions o;
+  o.method = Method::Basic;
+  return o;
+}
+
+/// A bumpy sphere: non-constant curvature so that similarities differ.
+Mesh bumpy_sphere(int levels) {
+  Mesh m = test::icosphere(levels);
+  for (Vec3& p : m.positions) p *= 1.0 + 0.15 * std::sin(4 * p.x()) * std::cos(3 * p.y());
+  return m;
+}
+
+const Vec3 kRed(1, 0, 0), kGreen(0, 1, 0), kBlue(0, 0, 1);
+
+}  // namespace
+
+TEST(Colorizer, ScribbledVerticesKeepTheirColorsAndColorsStayInTheHull) {
+  Mesh m = bumpy_sphere(3);
+  Colorizer c(m, basic());
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2, 3}));
+  s.strokes.push_back(vertex_stroke("#00ff00", kGreen, {100, 101, 102}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {400, 401, 500}));
+  s.strokes[0].color = "#334466", s.strokes[1].color = "#e61a80", s.strokes[2].color = "#4dcc1a";
+  Constraints k = constraints_of(c, s);
+  ASSERT_EQ(k.num_labels(), 3);
+  const Vec3 a = k.label_rgb[0], b = k.label_rgb[1], d = k.label_rgb[2];
+  EXPECT_NEAR(a.z(), 0x66 / 255.0, 1e-12);
+  Coloring out = c.solve(k);
+  for (size_t q = 0; q < k.vertices.size(); ++q) EXPECT_EQ(out.vertex_colors[k.vertices[q]], k.label_rgb[k.labels[q]]);
+  // Every color is a convex combination of a, b, d: barycentric coordinates in their plane >= 0.
+  Eigen::Matrix3d M;
+  M.col(0) = a, M.col(1) = b, M.col(2) = d;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    Vec3 w = M.colPivHouseholderQr().solve(out.vertex_colors[v]);
+    EXPECT_GE(w.minCoeff(), -1e-9) << v;
+    EXPECT_NEAR(w.sum(), 1.0, 1e-9) << v;
+  }
+  EXPECT_EQ(out.uncolored_vertices, 0);
+  ASSERT_EQ(static_cast<int>(out.face_labels.size()), m.num_faces());
+  for (int l : out.face_labels) EXPECT_TRUE(l >= 0 && l < 3);
+  for (int l : out.vertex_labels) EXPECT_TRUE(l >= 0 && l < 3);
+  for (size_t q = 0; q < k.vertices.size(); ++q) EXPECT_EQ(out.vertex_labels[k.vertices[q]], k.labels[q]);
+}
+
+TEST(Colorizer, OneColorIsConstant) {
+  Mesh m = bumpy_sphere(2);
+  Colorizer c(m, basic());
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#336699", Vec3(0.2, 0.4, 0.6), {5, 6, 7}));
+  Coloring out = c.solve(constraints_of(c, s));
+  for (const Vec3& col : out.vertex_colors) EXPECT_LT((col - Vec3(0.2, 0.4, 0.6)).norm(), 1e-12);
+  for (int l : out.face_labels) EXPECT_EQ(l, 0);
+}
+
+TEST(Colorizer, StripScribbledAtBothEndsIsAMonotoneRamp) {
+  const int n = 30;
+  Mesh m = test::strip(n);
+  Colorizer c(m, basic());
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#000000", Vec3(0, 0, 0), {id(0, 0), id(0, 1)}));
+  s.strokes.push_back(vertex_stroke("#ffffff", Vec3(1, 1, 1), {id(n, 0), id(n, 1)}));
+  Coloring out = c.solve(constraints_of(c, s));
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < n; ++i) EXPECT_LT(out.vertex_colors[id(i, j)].x(), out.vertex_colors[id(i + 1, j)].x());
+  // The two halves get the two labels.
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const double x = m.positions[m.face_vertices[m.face_offsets[f]]].x();
+    if (x < n / 2 - 1) {
+      EXPECT_EQ(out.face_labels[f], 0);
+    }
+    if (x > n / 2 + 1) {
+      EXPECT_EQ(out.face_labels[f], 1);
+    }
+  }
+}
+
+TEST(Colorizer, FaceLabelsFollowInputPolygons) {
+  // A grid of quads: one label per input face (not per triangle).
+  Mesh m;
+  const int n = 8;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.positions.push_back(Vec3(i, j, 0.1 * std::sin(i + 2.0 * j)));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) m.add_face({j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i});
+  Colorizer c(m, basic());
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 9}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {80, 79, 71}));
+  Coloring out = c.solve(constraints_of(c, s));
+  ASSERT_EQ(static_cast<int>(out.face_labels.size()), n * n);
+  EXPECT_EQ(out.face_labels[0], 0);
+  EXPECT_EQ(out.face_labels[n * n - 1], 1);
+}
+
+TEST(Colorizer, ComponentWithoutScribbleKeepsItsColor) {
+  Mesh a = test::icosphere(2), b = test::icosphere(1);
+  Mesh m = a;
+  const int off = a.num_vertices();
+  for (const Vec3& p : b.positions) m.positions.push_back(p + Vec3(5, 0, 0));
+  for (const Tri& t : b.triangles) m.add_face({t[0] + off, t[1] + off, t[2] + off});
+  for (int with_colors = 0; with_colors < 2; ++with_colors) {
+    if (with_colors) m.colors = std::vector<Vec3>(m.num_vertices(), Vec3(0.1, 0.2, 0.3));
+    Colorizer c(m, basic());
+    Scribbles s;
+    s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0}));
+    s.strokes.push_back(vertex_stroke("#00ff00", kGreen, {50}));
+    Coloring out = c.solve(constraints_of(c, s));
+    EXPECT_EQ(out.uncolored_vertices, b.num_vertices());
+    const Vec3 expect = with_colors ? Vec3(0.1, 0.2, 0.3) : Vec3::Constant(128.0 / 255.0);
+    for (int v = off; v < m.num_vertices(); ++v) {
+      EXPECT_EQ(out.vertex_labels[v], -1);
+      EXPECT_EQ(out.vertex_colors[v], expect);
+    }
+    for (int f = a.num_faces(); f < m.num_faces(); ++f) EXPECT_EQ(out.face_labels[f], -1);
+    for (int f = 0; f < a.num_faces(); ++f) EXPECT_GE(out.face_labels[f], 0);
+  }
+}
+
+TEST(Colorizer, IncrementalStrokesMatchFromScratch) {
+  Mesh m = bumpy_sphere(4);  // 2562 vertices
+  Colorizer session(m, basic());
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 12, 13, 14}));
+  s.strokes.push_back(vertex_stroke("#00ff00", kGreen, {300, 301, 302, 303}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {1000, 1001, 1002}));
+  Scribbles more = s;
+  more.strokes.push_back(vertex_stroke("#00ff00", kGreen, {2000, 2001, 2002, 2003, 2004}));
+  Scribbles fewer = s;
+  fewer.strokes.erase(fewer.strokes.begin() + 1);
+  auto max_diff = [](const Coloring& x, const Coloring& y) {
+    double d = 0;
+    for (size_t v = 0; v < x.vertex_colors.size(); ++v) d = std::max(d, (x.vertex_colors[v] - y.vertex_colors[v]).cwiseAbs().maxCoeff());
+    return d;
+  };
+  session.solve(constraints_of(session, s));
+  Coloring added = session.solve(constraints_of(session, more));
+  EXPECT_TRUE(session.last_probabilities().incremental);
+  Coloring removed = session.solve(constraints_of(session, fewer));
+  EXPECT_TRUE(session.last_probabilities().incremental);
+  Colorizer fresh1(m, basic()), fresh2(m, basic());
+  EXPECT_LT(max_diff(added, fresh1.solve(constraints_of(fresh1, more))), 1.0 / 255);
+  EXPECT_LT(max_diff(removed, fresh2.solve(constraints_of(fresh2, fewer))), 1.0 / 255);
+  // colorize() gives the same as solve().
+  EXPECT_LT(max_diff(session.colorize(more), added), 1e-12);
+}
+
+TEST(Colorizer, LiteralWeightsRunOrFailWithSolverError) {
+  Mesh m = bumpy_sphere(3);
+  ColorizerOptions o = basic();
+  o.weights = WeightMode::Literal;
+  Colorizer c(m, o);
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {600, 601}));
+  try {
+    Coloring out = c.solve(constraints_of(c, s));
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      if (out.vertex_labels[v] < 0) continue;
+      const Vec3& col = out.vertex_colors[v];
+      EXPECT_NEAR(col.x() + col.z(), 1.0, 1e-9);  // inside the red–blue segment
+      EXPECT_EQ(col.y(), 0.0);
+    }
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("literal"), std::string::npos);
+  }
+}
+
+TEST(Colorizer, ExposesWhatTheAlgorithmSees) {
+  Mesh m = bumpy_sphere(2);
+  std::vector<std::string> stages;
+  ColorizerOptions o = basic();
+  o.progress = [&](const std::string& st, double) { stages.push_back(st); };
+  Colorizer c(m, o);
+  EXPECT_EQ(c.mean_curvature().size(), size_t(m.num_vertices()));
+  EXPECT_EQ(c.similarity().size(), size_t(c.topology().num_edges()));
+  EXPECT_EQ(c.penalty().size(), size_t(c.topology().num_edges()));
+  EXPECT_EQ(c.valley_triangles().size(), size_t(m.num_triangles()));
+  EXPECT_EQ(c.field().size(), size_t(m.num_vertices()));
+  double lo = 1, hi = 0;
+  for (double x : c.similarity()) lo = std::min(lo, x), hi = std::max(hi, x);
+  EXPECT_EQ(lo, 0.0);  // Eq. 2: the least similar edge gets 0
+  EXPECT_LE(hi, 1.0);
+  EXPECT_GT(c.timings().total, 0.0);
+  EXPECT_FALSE(stages.empty());
+  c.set_feature_triangles({0, 5, 5});
+  EXPECT_EQ(c.valley_triangles()[5], 1);
+  EXPECT_THROW(c.set_feature_triangles({-1}), InputError);
+  Constraints bad;
+  bad.vertices = {0};
+  bad.labels = {0};
+  EXPECT_THROW(c.solve(bad), InputError);  // no label color
+}
