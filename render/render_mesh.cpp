@@ -14,6 +14,10 @@
 
 #include "polychrome/error.h"
 
+#ifdef __SANITIZE_ADDRESS__
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace polychrome {
 
 namespace {
@@ -22,10 +26,29 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxSide = 16384;  // OSMESA_MAX_WIDTH / HEIGHT of Mesa's llvmpipe
 
 /// OSMesa keeps one current context per thread and Mesa's state is not meant to be shared, so
-/// every drawing goes through this lock (a context is made per call: ~10 ms).
+/// every drawing goes through this lock.
 std::mutex& render_mutex() {
   static std::mutex m;
   return m;
+}
+
+/// One context for the whole process, made on first use and kept (call under render_mutex()).
+/// Mesa's OSMesa leaks a framebuffer and some bookkeeping for every context destroyed, and making
+/// a context costs 20-150 ms (llvmpipe setup); a kept context reuses its framebuffer, which
+/// OSMesa matches by pixel format and resizes to each new buffer.
+OSMesaContext shared_context() {
+  static OSMesaContext ctx = [] {
+#ifdef __SANITIZE_ADDRESS__
+    // Mesa loses ~300 bytes of its own bookkeeping once per context: not ours to report.
+    __lsan_disable();
+#endif
+    OSMesaContext c = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+#ifdef __SANITIZE_ADDRESS__
+    __lsan_enable();
+#endif
+    return c;
+  }();
+  return ctx;
 }
 
 struct Camera {
@@ -178,12 +201,12 @@ std::vector<uint8_t> render_rgba(const Mesh& mesh, const std::vector<Vec3>* colo
   std::vector<uint8_t> big(static_cast<size_t>(W) * H * 4);
   {
     std::lock_guard<std::mutex> lock(render_mutex());
-    OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+    OSMesaContext ctx = shared_context();
     if (!ctx) throw OutputError("render: OSMesa could not create an offscreen GL context");
-    struct Destroy {
-      OSMesaContext c;
-      ~Destroy() { OSMesaDestroyContext(c); }
-    } destroy{ctx};
+    // Released on every exit, so the next call may come from another thread.
+    struct Release {
+      ~Release() { OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0); }
+    } release;
     if (!OSMesaMakeCurrent(ctx, big.data(), GL_UNSIGNED_BYTE, W, H))
       throw OutputError("render: OSMesa could not bind a " + std::to_string(W) + "x" + std::to_string(H) + " buffer");
     OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 of the buffer is the top of the picture

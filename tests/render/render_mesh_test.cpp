@@ -203,9 +203,9 @@ TEST(Render, NearerSurfaceHidesTheFartherOne) {
   RenderOptions o = small(80, 80);
   EXPECT_TRUE(reddish(draw(m, &c, o).at(40, 40)));
   o.view = View::Back;  // the back side is lit too (two-sided lighting)
-  const uint8_t* back = draw(m, &c, o).at(40, 40);
-  EXPECT_TRUE(bluish(back));
-  EXPECT_GT(back[2], 100);
+  const Picture back = draw(m, &c, o);
+  EXPECT_TRUE(bluish(back.at(40, 40)));
+  EXPECT_GT(back.at(40, 40)[2], 100);
 }
 
 TEST(Render, BackgroundColorAndNoSupersampling) {
