@@ -157,7 +157,9 @@ TEST(AnalyzeCli, CurvatureOfASphereIsUniformlyConvexRed) {
   for (int v = 0; v < m.num_vertices(); ++v) {
     EXPECT_EQ(m.positions[v].cast<float>(), f.sphere_mesh.positions[v].cast<float>());
     const Vec3& c = (*m.colors)[v];
-    EXPECT_GT(c[0], c[2] + 0.3) << v;  // H = 1 > 0 everywhere: the red end of the map
+    // H = 1 > 0 everywhere: the red end of the map (dark red, #67001f).
+    EXPECT_GT(c[0], 0.3) << v;
+    EXPECT_GT(c[0], 2 * std::max(c[1], c[2])) << v;
   }
 }
 
@@ -170,7 +172,7 @@ TEST(AnalyzeCli, CurvatureOfAGrooveIsBlueInTheGrooveAndWhiteOnTheFlat) {
     const Vec3& p = f.plate_mesh.positions[v], c = (*m.colors)[v];
     const bool inner = p.y() > 0.3 && p.y() < 1.7;  // away from the plate's border
     if (inner && std::abs(p.x() - 5) < 1e-9) {
-      EXPECT_GT(c[2], c[0] + 0.3) << "groove bottom " << v;  // concave: blue
+      EXPECT_GT(c[2], 2 * c[0] + 0.1) << "groove bottom " << v;  // concave: blue
       ++groove_bottom;
     }
     if (inner && std::abs(p.x() - 5) > 1.5 && p.x() > 1 && p.x() < 9) {
