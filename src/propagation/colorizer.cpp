@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <istream>
 #include <ostream>
@@ -93,7 +94,7 @@ struct Colorizer::Impl {
   /// Eq. 8 similarities and the weights of the full method.
   void compute_full_weights() {
     std::vector<double> shat(similarity.size());
-    for (size_t e = 0; e < shat.size(); ++e) shat[e] = similarity[e] * (1.0 - penalty[e]);
+    for (size_t e = 0; e < shat.size(); ++e) shat[e] = similarity[e] * (1.0 - options.penalty_strength * penalty[e]);
     full_weights = propagation_weights(topo, shat, weight_options(),
                                        options.scale_from_unpenalized ? similarity : std::vector<double>{}, geometric);
   }
@@ -323,13 +324,169 @@ const std::vector<char>& Colorizer::valley_triangles() const { return impl_->val
 const std::vector<Vec3>& Colorizer::field() const { return impl_->field; }
 
 // ---------------------------------------------------------------- preprocessed state
+//
+// Layout (native byte order, doubles as stored): magic "PCHRPRE\0", u32 version, u64 mesh hash,
+// u64 #V #E #T, u64 fingerprint of the options that shape the saved results, u8 full_ready, the
+// timings, then length-prefixed arrays: normals, k1, k2, d1, d2, dcurv, H, median/min edge,
+// s, detected valleys, feature triangles, valleys, field, P, and the fill-reducing order. Weights
+// are recomputed on load (milliseconds) from the options given then.
 
-void Colorizer::save_preprocessed(std::ostream&) const {
-  throw SolverError(std::string(kWhere) + ": save_preprocessed is not implemented yet");
+namespace {
+
+constexpr char kMagic[8] = {'P', 'C', 'H', 'R', 'P', 'R', 'E', '\0'};
+constexpr uint32_t kVersion = 1;
+
+template <class T>
+void put(std::ostream& o, const T& x) {
+  o.write(reinterpret_cast<const char*>(&x), sizeof(T));
+}
+template <class T>
+void put_vec(std::ostream& o, const std::vector<T>& v) {
+  put<uint64_t>(o, v.size());
+  if (!v.empty()) o.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * sizeof(T)));
+}
+template <class T>
+T get(std::istream& in) {
+  T x{};
+  in.read(reinterpret_cast<char*>(&x), sizeof(T));
+  if (!in) throw InputError(kWhere, "preprocessed state", "truncated");
+  return x;
+}
+/// Reads an array whose length must be one of `allowed`, or at most `max` when allowed is empty
+/// (guards against corrupt lengths).
+template <class T>
+std::vector<T> get_vec(std::istream& in, std::initializer_list<uint64_t> allowed, const char* what,
+                       uint64_t max = 0) {
+  const uint64_t n = get<uint64_t>(in);
+  const bool ok = allowed.size() ? std::find(allowed.begin(), allowed.end(), n) != allowed.end() : n <= max;
+  if (!ok)
+    throw InputError(kWhere, std::string("preprocessed state: ") + what, "unexpected length " + std::to_string(n));
+  std::vector<T> v(n);
+  if (n) in.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(T)));
+  if (!in) throw InputError(kWhere, std::string("preprocessed state: ") + what, "truncated");
+  return v;
 }
 
-Colorizer Colorizer::load_preprocessed(const Mesh&, std::istream&, const ColorizerOptions&) {
-  throw SolverError(std::string(kWhere) + ": load_preprocessed is not implemented yet");
+uint64_t mix(uint64_t h, uint64_t v) {
+  h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+  return h;
+}
+uint64_t mix_double(uint64_t h, double d) {
+  uint64_t b;
+  std::memcpy(&b, &d, sizeof b);
+  return mix(h, b);
+}
+
+uint64_t content_hash(const Mesh& m) {
+  uint64_t h = 1469598103934665603ull;
+  for (const Vec3& p : m.positions)
+    for (int k = 0; k < 3; ++k) h = mix_double(h, p[k]);
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) h = mix(h, uint64_t(uint32_t(t[k])));
+  return h;
+}
+
+/// The descriptor options that change the saved similarities. Valley and field options are not
+/// checked here: a cache must key its entries by the options too (cache.h).
+uint64_t fingerprint(const ColorizerOptions& o) {
+  uint64_t h = 0x5eed;
+  h = mix_double(h, o.spin.bin_width_scale);
+  h = mix_double(h, o.spin.support_angle_deg);
+  h = mix(h, o.spin.bilinear);
+  return h;
+}
+
+}  // namespace
+
+void Colorizer::save_preprocessed(std::ostream& out) const {
+  const Impl& s = *impl_;
+  out.write(kMagic, sizeof kMagic);
+  put<uint32_t>(out, kVersion);
+  put<uint64_t>(out, content_hash(s.mesh));
+  put<uint64_t>(out, s.mesh.positions.size());
+  put<uint64_t>(out, s.topo.edges.size());
+  put<uint64_t>(out, s.mesh.triangles.size());
+  put<uint64_t>(out, fingerprint(s.options));
+  put<uint8_t>(out, s.full_ready);
+  put(out, s.timings);
+  put_vec(out, s.normals);
+  put_vec(out, s.curvature.k1);
+  put_vec(out, s.curvature.k2);
+  put_vec(out, s.curvature.d1);
+  put_vec(out, s.curvature.d2);
+  put_vec(out, s.curvature.dcurv);
+  put_vec(out, s.H);
+  put(out, s.median_edge);
+  put(out, s.min_edge);
+  put_vec(out, s.similarity);
+  put_vec(out, s.detected_valleys);
+  put_vec(out, s.feature_triangles);
+  put_vec(out, s.valleys);
+  put_vec(out, s.field);
+  put_vec(out, s.penalty);
+  put_vec(out, s.propagator ? s.propagator->ordering() : std::vector<int>{});
+  if (!out) throw OutputError(std::string(kWhere) + ": could not write the preprocessed state");
+}
+
+Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const ColorizerOptions& options) {
+  char magic[sizeof kMagic];
+  in.read(magic, sizeof magic);
+  if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+    throw InputError(kWhere, "preprocessed state", "not a polychrome preprocessed state (bad magic)");
+  if (get<uint32_t>(in) != kVersion) throw InputError(kWhere, "preprocessed state", "unsupported format version");
+  Colorizer c;
+  Impl& s = *c.impl_;
+  const auto start = std::chrono::steady_clock::now();
+  s.mesh = mesh;
+  s.options = options;
+  s.topo = build_topology(s.mesh);
+  const uint64_t nv = s.mesh.positions.size(), ne = s.topo.edges.size(), nt = s.mesh.triangles.size();
+  if (get<uint64_t>(in) != content_hash(s.mesh))
+    throw InputError(kWhere, "preprocessed state", "computed for another mesh (content hash differs)");
+  if (get<uint64_t>(in) != nv || get<uint64_t>(in) != ne || get<uint64_t>(in) != nt)
+    throw InputError(kWhere, "preprocessed state", "sizes do not match the mesh");
+  if (get<uint64_t>(in) != fingerprint(options))
+    throw InputError(kWhere, "preprocessed state", "computed with other descriptor options");
+  s.full_ready = get<uint8_t>(in) != 0;
+  s.timings = get<PreprocessTimings>(in);
+  s.normals = get_vec<Vec3>(in, {nv}, "normals");
+  s.curvature.k1 = get_vec<double>(in, {nv}, "k1");
+  s.curvature.k2 = get_vec<double>(in, {nv}, "k2");
+  s.curvature.d1 = get_vec<Vec3>(in, {nv}, "d1");
+  s.curvature.d2 = get_vec<Vec3>(in, {nv}, "d2");
+  s.curvature.dcurv = get_vec<std::array<double, 4>>(in, {0, nv}, "dcurv");
+  s.H = get_vec<double>(in, {nv}, "mean curvature");
+  s.median_edge = get<double>(in);
+  s.min_edge = get<double>(in);
+  s.similarity = get_vec<double>(in, {ne}, "similarity");
+  s.detected_valleys = get_vec<char>(in, {0, nt}, "valleys");
+  s.feature_triangles = get_vec<int>(in, {}, "feature triangles", nt);
+  for (int t : s.feature_triangles)
+    if (t < 0 || uint64_t(t) >= nt) throw InputError(kWhere, "preprocessed state: feature triangles", "out of range");
+  s.valleys = get_vec<char>(in, {nt}, "valley set");
+  s.field = get_vec<Vec3>(in, {nv}, "field");
+  s.penalty = get_vec<double>(in, {ne}, "penalties");
+  std::vector<int> order = get_vec<int>(in, {0, nv}, "ordering");
+  for (double x : s.similarity)
+    if (!(x >= 0 && x <= 1)) throw InputError(kWhere, "preprocessed state: similarity", "outside [0, 1]");
+  for (double x : s.penalty)
+    if (!(x >= 0 && x <= 1)) throw InputError(kWhere, "preprocessed state: penalties", "outside [0, 1]");
+  if (s.full_ready && s.curvature.dcurv.size() != nv)
+    throw InputError(kWhere, "preprocessed state", "full method state without curvature derivatives");
+  s.locator = std::make_unique<SurfaceLocator>(s.mesh);
+  // Weights from the options given now; the saved order skips the ordering step.
+  s.compute_geometric();
+  s.basic_weights = propagation_weights(s.topo, s.similarity, s.weight_options(), {}, s.geometric);
+  if (s.full_ready) s.compute_full_weights();
+  if (options.method == Method::Full && !s.full_ready) s.compute_full();
+  if (!order.empty() && order.size() == nv) {
+    s.options.solver.ordering = FillOrdering::Given;
+    s.options.solver.permutation = std::move(order);
+  }
+  s.activate(options.method);
+  s.options.solver = options.solver;
+  s.timings.total = seconds_since(start);
+  return c;
 }
 
 }  // namespace polychrome

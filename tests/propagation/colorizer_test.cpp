@@ -1,5 +1,6 @@
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -223,4 +224,40 @@ TEST(Colorizer, ExposesWhatTheAlgorithmSees) {
   bad.vertices = {0};
   bad.labels = {0};
   EXPECT_THROW(c.solve(bad), InputError);  // no label color
+}
+
+TEST(Colorizer, SavedPreprocessedStateGivesTheSameColors) {
+  Mesh m = bumpy_sphere(3);
+  for (Method method : {Method::Basic, Method::Full}) {
+    ColorizerOptions o;
+    o.method = method;
+    Colorizer c(m, o);
+    c.set_feature_triangles({1, 2, 3});
+    std::stringstream ss;
+    c.save_preprocessed(ss);
+    Colorizer d = Colorizer::load_preprocessed(m, ss, o);
+    Scribbles s;
+    s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
+    s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {300, 301}));
+    Coloring a = c.solve(constraints_of(c, s)), b = d.solve(constraints_of(d, s));
+    for (int v = 0; v < m.num_vertices(); ++v) EXPECT_LT((a.vertex_colors[v] - b.vertex_colors[v]).norm(), 1e-12);
+    EXPECT_EQ(c.similarity(), d.similarity());
+    EXPECT_EQ(c.penalty(), d.penalty());
+    EXPECT_EQ(c.valley_triangles(), d.valley_triangles());
+  }
+  // Another mesh, a truncated stream, garbage: InputError.
+  Colorizer c(m, basic());
+  std::stringstream ss;
+  c.save_preprocessed(ss);
+  const std::string blob = ss.str();
+  Mesh other = m;
+  other.positions[0].x() += 1e-9;
+  std::stringstream s1(blob), s2(blob.substr(0, blob.size() / 2)), s3("not a state");
+  EXPECT_THROW(Colorizer::load_preprocessed(other, s1, basic()), InputError);
+  EXPECT_THROW(Colorizer::load_preprocessed(m, s2, basic()), InputError);
+  EXPECT_THROW(Colorizer::load_preprocessed(m, s3, basic()), InputError);
+  ColorizerOptions spin2 = basic();
+  spin2.spin.bin_width_scale = 2;
+  std::stringstream s4(blob);
+  EXPECT_THROW(Colorizer::load_preprocessed(m, s4, spin2), InputError);
 }

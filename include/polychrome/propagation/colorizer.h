@@ -41,6 +41,8 @@ struct ColorizerOptions {
   WeightOptions weight_options;
   /// Full: the global scale c comes from the unpenalized s instead of ŝ (notes §9: ŝ measured better).
   bool scale_from_unpenalized = false;
+  /// Full: ŝ = s (1 − penalty_strength · P); 1 is Eq. 8.
+  double penalty_strength = 1.0;
   ValleyOptions valleys;            ///< Sec. 4.2 valley faces
   FieldOptions field;               ///< Sec. 4.2 feature-line field
   PropagationOptions solver;        ///< the linear system of Sec. 3.2

@@ -31,10 +31,12 @@ enum class FillOrdering {
   Auto,   ///< CHOLMOD's default choice (AMD, METIS when AMD fills badly)
   Amd,    ///< approximate minimum degree: fast analysis, more fill
   Metis,  ///< nested dissection: slower analysis, ~2.5x fewer factorization flops on meshes
+  Given,  ///< PropagationOptions::permutation (e.g. a saved ordering(): skips the ordering step)
 };
 
 struct PropagationOptions {
   FillOrdering ordering = FillOrdering::Metis;
+  std::vector<int> permutation;  ///< FillOrdering::Given: #V fill-reducing order (a permutation of 0..#V−1)
   /// Update the previous factorization instead of refactorizing when at most this many rows
   /// change (constrained ↔ free); beyond it a supernodal refactorization is cheaper.
   int max_incremental_rows = 1500;
@@ -83,6 +85,9 @@ class LabelPropagator {
 
   const PropagationWeights& weights() const;
   double analyze_seconds() const;  ///< the symbolic analysis done in the constructor
+  /// The fill-reducing order the analysis chose (#V; empty for non-symmetric weights), for
+  /// FillOrdering::Given.
+  std::vector<int> ordering() const;
 
  private:
   struct Impl;
