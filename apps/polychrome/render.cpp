@@ -9,7 +9,9 @@
 #include "render_args.h"
 
 #ifdef POLYCHROME_HAVE_RENDER
+#include "polychrome/scribbles.h"
 #include "render_mesh.h"
+#include "scribble_overlay.h"
 #endif
 
 namespace polychrome::cli {
@@ -90,7 +92,8 @@ void render_png(const Mesh& mesh, const std::vector<Vec3>* colors, const RenderA
 namespace {
 
 struct RenderCommandArgs {
-  std::string mesh, out;
+  std::string mesh, out, scribbles;
+  double stroke_width = OverlayOptions{}.width;
   RenderArgs render;
 };
 
@@ -103,6 +106,13 @@ Register reg{{"render",
                     ->required();
                 sub.add_option("-o,--output", a->out, "Output picture (.png)")->required();
                 add_render_options(sub, a->render);
+                sub.add_option("-s,--scribbles", a->scribbles,
+                               "Draw the strokes (in their colors) and feature lines (black) of this scribble "
+                               "file over the mesh");
+                sub.add_option("--stroke-width", a->stroke_width,
+                               "Half-width of drawn scribbles, as a fraction of the bounding-box diagonal "
+                               "(default 0.006)")
+                    ->check(CLI::Range(0.0, 0.5));
                 sub.footer(
                     "The projection is orthographic and fitted to the mesh in the chosen view. Exit status: 0 "
                     "success, 1 bad input or unwritable output (one line on stderr; no output file is left "
@@ -110,7 +120,19 @@ Register reg{{"render",
                 return [a]() {
                   if (lower_extension(a->out) != ".png") throw UsageError("--output " + a->out + ": must end in .png");
                   Mesh mesh = read_mesh(a->mesh);
-                  render_png(mesh, nullptr, a->render, a->out);
+                  if (a->scribbles.empty()) {
+                    render_png(mesh, nullptr, a->render, a->out);
+                  } else {
+                    Scribbles s = read_scribbles(a->scribbles);
+                    validate_scribbles(s, mesh, a->scribbles);
+                    OverlayOptions overlay;
+                    overlay.width = a->stroke_width;
+                    std::vector<Vec3> base =
+                        mesh.colors ? *mesh.colors
+                                    : std::vector<Vec3>(mesh.num_vertices(), RenderOptions{}.default_color);
+                    std::vector<Vec3> colors = paint_scribbles(mesh, s, std::move(base), overlay);
+                    render_png(mesh, &colors, a->render, a->out);
+                  }
                   return static_cast<int>(kOk);
                 };
               },

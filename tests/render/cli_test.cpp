@@ -106,6 +106,29 @@ TEST(RenderCli, DefaultSizeBackgroundAnglesAndGrayWithoutColors) {
   EXPECT_NEAR(c[1], c[2], 1);
 }
 
+TEST(RenderCli, DrawsScribblesOverTheMesh) {
+  Fixture f;
+  const std::string s = f.dir + "/s.json", out = f.dir + "/s.png";
+  // A red stroke across the front of the gray sphere (from +z), left to right.
+  test::write_text(s, R"({"format":"polychrome-scribbles","version":1,"strokes":[
+    {"color":"#ff0000","points":[{"position":[-0.6,0,0.8]},{"position":[0,0,1]},{"position":[0.6,0,0.8]}]}]})");
+  std::string log;
+  ASSERT_EQ(test::run(f.bin() + "render " + q(f.gray_sphere) + " -s " + q(s) + " -o " + q(out) + " --size 100x100", &log), 0)
+      << log;
+  Png p(out);
+  auto red = [&](int x, int y) { return p.at(x, y)[0] > p.at(x, y)[1] + 60; };
+  EXPECT_TRUE(red(50, 50));
+  EXPECT_TRUE(red(30, 50));
+  EXPECT_FALSE(red(50, 25));  // gray above and below the stroke
+  EXPECT_FALSE(red(50, 75));
+  test::write_text(s, R"({"format":"polychrome-scribbles","version":1,"strokes":[{"color":"#ff0000","points":[{"vertex":100000}]}]})");
+  std::error_code ec;
+  fs::remove(out, ec);
+  EXPECT_EQ(test::run(f.bin() + "render " + q(f.gray_sphere) + " -s " + q(s) + " -o " + q(out), &log), 1) << log;
+  EXPECT_NE(log.find("s.json"), std::string::npos) << log;
+  EXPECT_FALSE(test::file_exists(out));
+}
+
 TEST(RenderCli, BadUsageExitsTwo) {
   Fixture f;
   const std::string out = f.dir + "/u.png";
