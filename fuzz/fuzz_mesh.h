@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "polychrome/error.h"
@@ -66,6 +67,26 @@ inline void check_round_trip(const Mesh& m) {
   }
 }
 
+/// The GLB container is well formed: magic, version, total length, 4-byte aligned chunks.
+inline void check_glb(const Mesh& m) {
+  std::string glb;
+  try {
+    glb = write_mesh_to_string("glb", m, nullptr);
+  } catch (const InputError&) {
+    return;  // coordinates beyond float range: refused by design
+  }
+  const auto u32 = [&](size_t at) {
+    uint32_t v = 0;
+    if (at + 4 <= glb.size()) std::memcpy(&v, glb.data() + at, 4);
+    return v;
+  };
+  if (glb.size() < 28 || glb.compare(0, 4, "glTF") != 0 || u32(4) != 2 || u32(8) != glb.size()) broken("GLB header");
+  const uint32_t json = u32(12);
+  if (json % 4 != 0 || 20 + json + 8 > glb.size() || u32(20 + json) % 4 != 0 ||
+      20 + json + 8 + u32(20 + json) != glb.size())
+    broken("GLB chunks");
+}
+
 inline int fuzz_read(const uint8_t* data, size_t size, const char* name) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   Mesh m;
@@ -79,6 +100,7 @@ inline int fuzz_read(const uint8_t* data, size_t size, const char* name) {
   }
   check_mesh(m);
   check_round_trip(m);
+  check_glb(m);
   return 0;
 }
 

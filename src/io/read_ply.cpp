@@ -10,6 +10,7 @@
 #include <array>
 #include <bit>
 #include <optional>
+#include <unordered_set>
 #include <vector>
 
 #include "parse_util.h"
@@ -157,6 +158,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
   }
   std::optional<Format> format;
   std::vector<Element> elements;
+  std::unordered_set<std::string> element_names;  // a set: hostile headers may declare 10^5 elements
   bool ended = false;
   while (lines.next(line)) {
     const size_t ln = lines.line_number();
@@ -185,8 +187,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
       e.name = std::string(en);
       e.count = static_cast<uint64_t>(c);
       e.header_line = ln;
-      for (const Element& o : elements)
-        if (o.name == e.name) fail(name, place, "element '" + e.name + "' declared twice");
+      if (!element_names.insert(e.name).second) fail(name, place, "element '" + e.name + "' declared twice");
       elements.push_back(std::move(e));
     } else if (tok == "property") {
       if (elements.empty()) fail(name, place, "a property before any element");

@@ -6,6 +6,7 @@
 // welded into one vertex, numbered in order of first appearance.
 #include <algorithm>
 #include <bit>
+#include <random>
 #include <vector>
 
 #include "parse_util.h"
@@ -46,8 +47,13 @@ class Welder {
     std::memcpy(&b, &v, sizeof b);
     return b;
   }
+  // Salted per process, so a crafted file cannot aim its positions at one probe chain.
+  static uint64_t salt() {
+    static const uint64_t s = (static_cast<uint64_t>(std::random_device{}()) << 32) ^ std::random_device{}();
+    return s;
+  }
   static uint64_t hash(double x, double y, double z) {
-    uint64_t h = bits(x) * 0x9E3779B97F4A7C15ull;
+    uint64_t h = (bits(x) ^ salt()) * 0x9E3779B97F4A7C15ull;
     h ^= bits(y) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
     h ^= bits(z) + 0x94D049BB133111EBull + (h << 6) + (h >> 2);
     h ^= h >> 31;

@@ -131,6 +131,7 @@ TEST(Refusal, PlyHeader) {
                  "element face 1\nproperty list uchar int corners\nend_header\n" + kTri + "3 0 1 2\n",
                  "nolist.ply", "header line 7");
   EXPECT_REFUSED("ply\nformat ascii 1.0\nbogus line\nend_header\n", "kw.ply", "header line 3");
+  EXPECT_REFUSED("ply\nformat ascii 1.0\nelement vertex 0\nelement vertex 0\nend_header\n", "twice.ply", "header line 4");
 }
 
 TEST(Refusal, PlyCountsLargerThanTheFile) {
