@@ -30,30 +30,47 @@ inline void rotate_frame(const Vec3& old_u, const Vec3& old_v, const Vec3& new_n
   new_v -= dperp * new_v.dot(perp_old);
 }
 
-/// trimesh2 proj_curv: the tensor (ku, kuv, kv) in frame (old_u, old_v) re-expressed in
-/// (new_u, new_v) after rotating the new frame into the old one's plane.
-inline void project_curvature(const Vec3& old_u, const Vec3& old_v, double ku, double kuv, double kv, const Vec3& new_u,
-                       const Vec3& new_v, double& nku, double& nkuv, double& nkv) {
+/// The change-of-frame coefficients (u1, v1, u2, v2) of trimesh2 proj_curv / proj_dcurv: the
+/// new frame rotated into the old frame's plane, expressed in the old frame.
+inline std::array<double, 4> frame_change(const Vec3& old_u, const Vec3& old_v, const Vec3& new_u, const Vec3& new_v) {
   Vec3 ru, rv;
   rotate_frame(new_u, new_v, old_u.cross(old_v), ru, rv);
-  const double u1 = ru.dot(old_u), v1 = ru.dot(old_v), u2 = rv.dot(old_u), v2 = rv.dot(old_v);
+  return {ru.dot(old_u), ru.dot(old_v), rv.dot(old_u), rv.dot(old_v)};
+}
+
+/// A curvature tensor (ku, kuv, kv) re-expressed with frame_change() coefficients r.
+template <class R>
+inline void change_curvature(const R& r, double ku, double kuv, double kv, double& nku, double& nkuv, double& nkv) {
+  const double u1 = r[0], v1 = r[1], u2 = r[2], v2 = r[3];
   nku = ku * u1 * u1 + kuv * (2.0 * u1 * v1) + kv * v1 * v1;
   nkuv = ku * u1 * u2 + kuv * (u1 * v2 + u2 * v1) + kv * v1 * v2;
   nkv = ku * u2 * u2 + kuv * (2.0 * u2 * v2) + kv * v2 * v2;
 }
 
-/// trimesh2 proj_dcurv: third-order change of basis of (C111, C112, C122, C222).
-inline std::array<double, 4> project_dcurv(const Vec3& old_u, const Vec3& old_v, const std::array<double, 4>& d,
-                                    const Vec3& new_u, const Vec3& new_v) {
-  Vec3 ru, rv;
-  rotate_frame(new_u, new_v, old_u.cross(old_v), ru, rv);
-  const double u1 = ru.dot(old_u), v1 = ru.dot(old_v), u2 = rv.dot(old_u), v2 = rv.dot(old_v);
+/// A derivative tensor (C111, C112, C122, C222) re-expressed with frame_change() coefficients r
+/// (third-order change of basis).
+template <class R>
+inline std::array<double, 4> change_dcurv(const R& r, const std::array<double, 4>& d) {
+  const double u1 = r[0], v1 = r[1], u2 = r[2], v2 = r[3];
   return {d[0] * u1 * u1 * u1 + d[1] * 3.0 * u1 * u1 * v1 + d[2] * 3.0 * u1 * v1 * v1 + d[3] * v1 * v1 * v1,
           d[0] * u1 * u1 * u2 + d[1] * (u1 * u1 * v2 + 2.0 * u2 * u1 * v1) +
               d[2] * (u2 * v1 * v1 + 2.0 * u1 * v1 * v2) + d[3] * v1 * v1 * v2,
           d[0] * u1 * u2 * u2 + d[1] * (u2 * u2 * v1 + 2.0 * u1 * u2 * v2) +
               d[2] * (u1 * v2 * v2 + 2.0 * u2 * v2 * v1) + d[3] * v1 * v2 * v2,
           d[0] * u2 * u2 * u2 + d[1] * 3.0 * u2 * u2 * v2 + d[2] * 3.0 * u2 * v2 * v2 + d[3] * v2 * v2 * v2};
+}
+
+/// trimesh2 proj_curv: the tensor (ku, kuv, kv) in frame (old_u, old_v) re-expressed in
+/// (new_u, new_v) after rotating the new frame into the old one's plane.
+inline void project_curvature(const Vec3& old_u, const Vec3& old_v, double ku, double kuv, double kv,
+                              const Vec3& new_u, const Vec3& new_v, double& nku, double& nkuv, double& nkv) {
+  change_curvature(frame_change(old_u, old_v, new_u, new_v), ku, kuv, kv, nku, nkuv, nkv);
+}
+
+/// trimesh2 proj_dcurv: third-order change of basis of (C111, C112, C122, C222).
+inline std::array<double, 4> project_dcurv(const Vec3& old_u, const Vec3& old_v, const std::array<double, 4>& d,
+                                           const Vec3& new_u, const Vec3& new_v) {
+  return change_dcurv(frame_change(old_u, old_v, new_u, new_v), d);
 }
 
 /// Solves the SPD normal equations; false when (numerically) singular.

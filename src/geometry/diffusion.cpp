@@ -128,35 +128,78 @@ std::vector<Vec3> smooth_positions(const Mesh& mesh, const Topology& topo, doubl
   return smooth_vectors(mesh, topo, mesh.positions, sigma, false);
 }
 
+namespace {
+
+/// Per ring entry i of v (neighbour u = ring_vertex[i]): frame_change() from u's frame (d1, d2)
+/// to v's, computed once for all passes (the frames stay fixed while smoothing).
+std::vector<std::array<float, 4>> ring_frame_changes(const Topology& topo, const std::vector<Vec3>& d1,
+                                                     const std::vector<Vec3>& d2) {
+  const int nv = static_cast<int>(d1.size());
+  std::vector<std::array<float, 4>> r(topo.ring_vertex.size());
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 2048), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v)
+      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
+        const int u = topo.ring_vertex[i];
+        const auto c = detail::frame_change(d1[u], d2[u], d1[v], d2[v]);
+        r[i] = {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]), static_cast<float>(c[3])};
+      }
+  });
+  return r;
+}
+
+/// One averaging pass over tensors: out[v] = Σ A_u change(r_vu, in[u]) / Σ A_u (self: identity).
+template <class T, class Change>
+void tensor_pass(const Topology& topo, const std::vector<double>& area, const std::vector<std::array<float, 4>>& r,
+                 const std::vector<T>& in, std::vector<T>& out, Change&& change) {
+  const int nv = static_cast<int>(in.size());
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 2048), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v) {
+      T acc = in[v];
+      for (double& x : acc) x *= area[v];
+      double wsum = area[v];
+      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
+        const int u = topo.ring_vertex[i];
+        const T t = change(r[i], in[u]);
+        for (size_t k = 0; k < t.size(); ++k) acc[k] += area[u] * t[k];
+        wsum += area[u];
+      }
+      bool finite = wsum > 0;
+      for (double& x : acc) finite = finite && std::isfinite(x /= wsum);
+      out[v] = finite ? acc : in[v];
+    }
+  });
+}
+
+}  // namespace
+
 void smooth_curvature(const Mesh& mesh, const Topology& topo, Curvature& c, double sigma) {
   detail::check_mesh_topology(mesh, topo, "geometry/diffusion");
   check_sigma(sigma, "smooth_curvature");
   check_curvature(mesh, c, false);
   if (sigma <= 0) return;
   const Plan p = plan(mesh, topo, sigma);
+  if (p.passes == 0) return;
   const int nv = mesh.num_vertices();
-  std::vector<double> k1(nv), k2(nv);
-  std::vector<Vec3> d1(nv), d2(nv);
+  // The tensors are smoothed in the fixed frames (d1, d2), diagonalized once at the end.
   using Tensor = std::array<double, 3>;
+  std::vector<Tensor> t(nv), next(nv);
+  for (int v = 0; v < nv; ++v) t[v] = {c.k1[v], 0.0, c.k2[v]};
+  const auto r = ring_frame_changes(topo, c.d1, c.d2);
+  auto change = [](const std::array<float, 4>& rr, const Tensor& x) {
+    Tensor y;
+    detail::change_curvature(rr, x[0], x[1], x[2], y[0], y[1], y[2]);
+    return y;
+  };
   for (int k = 0; k < p.passes; ++k) {
-    pass<Tensor>(
-        topo, p.area, nv,
-        [&](int v, int u, double w, Tensor& acc) {
-          double a, b, cc;
-          detail::project_curvature(c.d1[u], c.d2[u], c.k1[u], 0.0, c.k2[u], c.d1[v], c.d2[v], a, b, cc);
-          acc[0] += w * a, acc[1] += w * b, acc[2] += w * cc;
-        },
-        [&](int v, const Tensor& acc, double wsum) {
-          double ku = c.k1[v], kuv = 0, kv = c.k2[v];
-          if (wsum > 0 && std::isfinite(acc[0] + acc[1] + acc[2]))
-            ku = acc[0] / wsum, kuv = acc[1] / wsum, kv = acc[2] / wsum;
-          detail::diagonalize(c.d1[v], c.d2[v], ku, kuv, kv, c.d1[v].cross(c.d2[v]), d1[v], d2[v], k1[v], k2[v]);
-        });
-    c.k1.swap(k1);
-    c.k2.swap(k2);
-    c.d1.swap(d1);
-    c.d2.swap(d2);
+    tensor_pass(topo, p.area, r, t, next, change);
+    t.swap(next);
   }
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v < range.end(); ++v) {
+      const Vec3 u = c.d1[v], w = c.d2[v];
+      detail::diagonalize(u, w, t[v][0], t[v][1], t[v][2], u.cross(w), c.d1[v], c.d2[v], c.k1[v], c.k2[v]);
+    }
+  });
 }
 
 void smooth_curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& c, double sigma) {
@@ -165,22 +208,13 @@ void smooth_curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvat
   check_curvature(mesh, c, true);
   if (sigma <= 0) return;
   const Plan p = plan(mesh, topo, sigma);
-  const int nv = mesh.num_vertices();
+  if (p.passes == 0) return;
   using D4 = std::array<double, 4>;
-  std::vector<D4> next(nv);
+  std::vector<D4> next(c.dcurv.size());
+  const auto r = ring_frame_changes(topo, c.d1, c.d2);
+  auto change = [](const std::array<float, 4>& rr, const D4& d) { return detail::change_dcurv(rr, d); };
   for (int k = 0; k < p.passes; ++k) {
-    pass<D4>(
-        topo, p.area, nv,
-        [&](int v, int u, double w, D4& acc) {
-          const D4 d = u == v ? c.dcurv[u] : detail::project_dcurv(c.d1[u], c.d2[u], c.dcurv[u], c.d1[v], c.d2[v]);
-          for (int i = 0; i < 4; ++i) acc[i] += w * d[i];
-        },
-        [&](int v, const D4& acc, double wsum) {
-          D4 out = c.dcurv[v];
-          if (wsum > 0 && std::isfinite(acc[0] + acc[1] + acc[2] + acc[3]))
-            for (int i = 0; i < 4; ++i) out[i] = acc[i] / wsum;
-          next[v] = out;
-        });
+    tensor_pass(topo, p.area, r, c.dcurv, next, change);
     c.dcurv.swap(next);
   }
 }
