@@ -12,6 +12,7 @@
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/memory_budget.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/preprocess_cache.h"
 #include "polychrome/scribbles.h"
 
 namespace polychrome::cli {
@@ -22,6 +23,8 @@ namespace fs = std::filesystem;
 struct ColorizeArgs {
   std::string mesh, scribbles, out, face_labels, vertex_labels, report;
   bool basic = false;
+  bool no_cache = false;
+  std::string cache_dir;
   std::string weights = "global";
 };
 
@@ -49,7 +52,12 @@ int run_colorize(const ColorizeArgs& a) {
   opt.weights = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
-  Colorizer colorizer(mesh, opt);
+  CacheOptions cache;
+  cache.enabled = !a.no_cache;
+  cache.dir = a.cache_dir;
+  CacheOutcome outcome;
+  Colorizer colorizer = open_colorizer(mesh, opt, cache, &outcome);
+  if (cache.enabled && !outcome.hit && !outcome.stored) warn("preprocessing cache not written: " + outcome.note);
   const double preprocess_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   Coloring result = colorizer.colorize(scribbles);
   Constraints constraints =
@@ -89,6 +97,7 @@ int run_colorize(const ColorizeArgs& a) {
           {"label_colors", constraints.label_colors},
           {"uncolored_vertices", result.uncolored_vertices},
           {"preprocess_seconds", preprocess_seconds},
+          {"preprocess_cached", outcome.hit},
           {"solve_seconds", result.solve_seconds},
           {"timings",
            {{"curvature", t.curvature},
@@ -131,6 +140,9 @@ Register reg{{"colorize",
                                "How similarities become weights: 'global' (default, measured best) or 'literal' "
                                "(Eq. 4 as printed)")
                     ->check(CLI::IsMember({"global", "literal"}));
+                sub.add_flag("--no-cache", a->no_cache,
+                             "Neither read nor write the preprocessing cache (see `polychrome preprocess`)");
+                sub.add_option("--cache-dir", a->cache_dir, "Preprocessing cache folder (default: see preprocess --help)");
                 sub.add_option("--report", a->report,
                                "Write a JSON report: vertices, faces, constrained_vertices, labels, "
                                "preprocess_seconds, solve_seconds, per-stage timings");
