@@ -18,10 +18,12 @@ struct ValleyOptions {
   // Smoothing before the test, for noisy scans (after trimesh2 diffuse.cc; geometry/diffusion.h):
   // normals → refit the curvature → smooth its tensors → recompute the derivatives → smooth them.
   // The σ used is the larger of the two settings; a σ below the 1-ring scale does nothing, so
-  // coarse meshes (b > ~1% of the diagonal, e.g. the PSB) are tested raw. Measured defaults:
-  // raw derivatives fail under the paper's 0.1%-of-diagonal noise (grooved plate precision 0.12;
-  // valleys on 4.3% of the PSB's faces instead of 2.2%); σ = 0.5% of the diagonal restores
-  // precision and recall > 0.85 on the plate. Set smoothing_diagonal = 0 for the raw test.
+  // coarse meshes (b >~ 1% of the diagonal) are tested raw. Measured (see the field tests): raw
+  // derivatives fail under the paper's noise of 0.1% of the diagonal (grooved plate, 100 cells:
+  // precision 0.12; 200 cells: 0.03); σ = 0.5% of the diagonal gives precision/recall 0.97/0.96
+  // and 0.89/0.88. Cost: on the clean PSB dev set it lowers the valleys' coverage of the human
+  // boundaries from 0.65 to 0.56 (precision 0.86 → 0.92); under noise it lifts precision from 0.61
+  // to 0.84. Set smoothing_diagonal = 0 for the raw (paper) test.
   double smoothing = 0;               ///< σ in median edge lengths
   double smoothing_diagonal = 0.005;  ///< σ as a fraction of the bounding-box diagonal
   bool smooth_positions = false;      ///< instead: smooth a copy of the mesh, recompute all on it
