@@ -49,20 +49,32 @@ struct ServeProcess {
     }
   }
   int port() const { return std::stoi(url.substr(url.rfind(':') + 1)); }
-  /// SIGTERM, then the exit status (-1 when it did not exit normally).
+  /// SIGTERM, then the exit status (128 + the signal when one ended it).
   int stop() {
     if (pid <= 0) return -1;
     kill(pid, SIGTERM);
     int status = 0;
     waitpid(pid, &status, 0);
     pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
   }
   ~ServeProcess() {
     if (pid > 0) stop();
     if (out) fclose(out);
   }
 };
+
+/// Polls /api/status until the preprocessing is over. The tests stop `serve` only then: a
+/// SIGTERM during CHOLMOD's METIS ordering meets GKlib's own SIGTERM trap (gk_sigtrap), which
+/// longjmps on the wrong thread; SIGINT is not trapped.
+bool wait_ready(httplib::Client& c) {
+  for (int i = 0; i < 1200; ++i) {
+    auto r = c.Get("/api/status");
+    if (r && r->status == 200 && parse_body(r)["state"] != "preprocessing") return parse_body(r)["state"] == "ready";
+    usleep(50000);
+  }
+  return false;
+}
 
 TEST(ServeCommand, PrintsTheUrlServesAndResumes) {
   if (!file_exists(binary())) GTEST_SKIP() << binary() << " is not built";
@@ -83,7 +95,7 @@ TEST(ServeCommand, PrintsTheUrlServesAndResumes) {
     auto st = c.Get("/api/status");
     ASSERT_TRUE(st);
     EXPECT_EQ(parse_body(st)["mesh"]["faces"], 4);
-    for (int i = 0; i < 600 && parse_body(c.Get("/api/status"))["state"] == "preprocessing"; ++i) usleep(100000);
+    ASSERT_TRUE(wait_ready(c));
     auto r = c.Put("/api/scribbles",
                    R"({"format": "polychrome-scribbles", "version": 1, "strokes": [
                         {"color": "#ff0000", "points": [{"face": 0, "bary": [1, 0, 0]}]},
@@ -106,6 +118,7 @@ TEST(ServeCommand, PrintsTheUrlServesAndResumes) {
     auto s = c.Get("/api/scribbles");
     ASSERT_TRUE(s);
     EXPECT_EQ(parse_scribbles(s->body).strokes.size(), 2u);
+    ASSERT_TRUE(wait_ready(c));
     EXPECT_EQ(p.stop(), 0);
   }
   {
@@ -116,6 +129,7 @@ TEST(ServeCommand, PrintsTheUrlServesAndResumes) {
     httplib::Client c("127.0.0.1", p.port());
     EXPECT_EQ(parse_scribbles(c.Get("/api/scribbles")->body).strokes.size(), 1u);
     EXPECT_EQ(parse_scribbles(read_text(session + "/scribbles.previous.json")).strokes.size(), 2u);
+    ASSERT_TRUE(wait_ready(c));
     EXPECT_EQ(p.stop(), 0);
   }
 }
