@@ -3,7 +3,6 @@
 //
 //   POLYCHROME_BINARY=build/polychrome node --test tests/browser/app.test.mjs
 //   (tests/browser/run.sh builds web/ first and passes the binary)
-// UPDATE_SCREENSHOT=1 also writes docs/app.png.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
@@ -220,25 +219,33 @@ test('right-drag orbits without painting, shift-drag pans without painting', asy
   assert.equal((await settled()).strokes, n, 'no stroke was added');
 });
 
-test('a second color, then the screenshot shows both stroke colors; PLY export has every vertex', async () => {
+test('a second color, then the screenshot shows both stroke colors; PLY export has every vertex', async (t) => {
   // Back to a known view: reload frames the mesh again.
   await page.reload();
   await page.waitForSelector('body[data-loaded="1"]');
+  // Red over the upper half, blue over the lower half: the propagation then leaves clearly
+  // red and clearly blue regions (a featureless sphere with only two short strokes mixes them).
+  await drag(-90, -110, 90, -100);
   await page.locator('.swatch[data-color="#4363d8"]').click();
   await drag(-70, 60, 70, 80);
+  await drag(-60, 140, 60, 145);
   const s = await settled();
   assert.equal(s.error, null);
-  assert.equal(s.strokes, 2);
+  assert.equal(s.strokes, 4);
   const labels = (await (await api('/api/status')).json()).labels;
   assert.equal(labels, 2);
 
+  // The mesh's own colors, without the stroke overlay drawn in the same colors.
+  await page.locator('#show-strokes').uncheck();
   await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   const shot = await page.screenshot({ type: 'png' });
-  if (process.env.UPDATE_SCREENSHOT) writeFileSync(join(root, 'docs', 'app.png'), shot);
+  await page.locator('#show-strokes').check();
   const px = await pngPixels(shot);
   // The lit mesh modulates brightness, not hue: count clearly red and clearly blue pixels.
   const red = countPixels(px, (r, g, b) => r > 90 && r > g + 50 && r > b + 30);
   const blue = countPixels(px, (r, g, b) => b > 90 && b > r + 40 && b > g + 15);
+  t.diagnostic(`${red} red and ${blue} blue pixels of ${px.width * px.height}`);
+  if (process.env.POLYCHROME_SHOTS) writeFileSync(join(process.env.POLYCHROME_SHOTS, 'two-colors.png'), shot);
   assert.ok(red > 2000, `${red} red pixels`);
   assert.ok(blue > 2000, `${blue} blue pixels`);
 
