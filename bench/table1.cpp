@@ -23,6 +23,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <fmt/core.h>
@@ -104,12 +105,14 @@ double max_color_diff(const Coloring& a, const Coloring& b) {
   return d;
 }
 
+/// Plain numbers only: a child process sends it back through a pipe as bytes.
 struct Row {
-  std::string name;
   int faces = 0, vertices = 0;
   PreprocessTimings t;
   double preprocess = 0, solve = 0, add = 0, remove = 0, add_err = 0, remove_err = 0, peak_mib = 0;
 };
+
+static_assert(std::is_trivially_copyable_v<Row>);
 
 // Paper Table 1: faces → (preprocessing s, online s).
 const std::map<int, std::pair<double, double>> kPaper = {
@@ -123,8 +126,8 @@ std::string paper_ratio(int faces, double ours, bool pre) {
 }
 
 Row measure(const std::string& name, const std::string& path, int subdivisions) {
+  (void)name;
   Row r;
-  r.name = name;
   Mesh mesh = read_mesh(path);
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
   r.faces = mesh.num_triangles();
@@ -209,17 +212,17 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s: %s\n", k.name.c_str(), e.what());
         _exit(1);
       }
-      if (write(pipefd[1], &r.faces, sizeof(Row) - sizeof(std::string)) < 0) _exit(1);
+      if (write(pipefd[1], &r, sizeof(Row)) != static_cast<ssize_t>(sizeof(Row))) _exit(1);
       _exit(0);
     }
     close(pipefd[1]);
     Row r;
-    ssize_t got = read(pipefd[0], &r.faces, sizeof(Row) - sizeof(std::string));
+    ssize_t got = read(pipefd[0], &r, sizeof(Row));
     close(pipefd[0]);
     int status = 0;
     struct rusage ru {};
     wait4(pid, &status, 0, &ru);
-    if (got != static_cast<ssize_t>(sizeof(Row) - sizeof(std::string)) || !WIFEXITED(status) ||
+    if (got != static_cast<ssize_t>(sizeof(Row)) || !WIFEXITED(status) ||
         WEXITSTATUS(status) != 0) {
       std::printf("%-16s failed\n", k.name.c_str());
       continue;
