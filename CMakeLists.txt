@@ -120,3 +120,19 @@ endif()
 if(POLYCHROME_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# ---------------------------------------------------------------- the browser app
+# Bundles web/src with esbuild into web/dist (what `polychrome serve` serves) when the npm
+# packages are installed (scripts/install-deps runs npm install in web/).
+find_program(NODE_PROGRAM node)
+if(NODE_PROGRAM AND EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/esbuild)
+  file(GLOB POLYCHROME_WEB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/src/*)
+  add_custom_command(OUTPUT ${PROJECT_SOURCE_DIR}/web/dist/index.html
+    COMMAND ${NODE_PROGRAM} build.mjs
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web
+    DEPENDS ${POLYCHROME_WEB_SOURCES} ${PROJECT_SOURCE_DIR}/web/build.mjs
+    COMMENT "Bundling the browser app into web/dist")
+  add_custom_target(polychrome_web ALL DEPENDS ${PROJECT_SOURCE_DIR}/web/dist/index.html)
+else()
+  message(STATUS "polychrome: web/node_modules missing (run scripts/install-deps): the browser app is not bundled")
+endif()
