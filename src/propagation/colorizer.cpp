@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <istream>
+#include <map>
 #include <ostream>
 #include <string>
 
@@ -61,6 +62,7 @@ struct Colorizer::Impl {
   std::unique_ptr<LabelPropagator> propagator;
   Method active = Method::Basic;  // whose weights the propagator holds
   LabelProbabilities last;
+  std::map<std::string, int> label_ids;  // a stable id per color, so incremental solves relate labels
 
   void progress(const char* stage, double f) const {
     if (options.progress) options.progress(stage, f);
@@ -295,12 +297,17 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   const auto t0 = std::chrono::steady_clock::now();
   const int K = constraints.num_labels();
   if (constraints.vertices.size() != constraints.labels.size() ||
-      static_cast<int>(constraints.label_rgb.size()) != K)
+      static_cast<int>(constraints.label_rgb.size()) != K || static_cast<int>(constraints.label_colors.size()) != K)
     throw InputError(kWhere, "constraints", "vertices, labels and label colors do not match");
   for (const Vec3& c : constraints.label_rgb)
     if (!c.allFinite()) throw InputError(kWhere, "constraints", "non-finite label color");
   s.activate(s.options.method);
-  s.last = s.propagator->solve(constraints.vertices, constraints.labels, K);
+  std::vector<int> ids(K);
+  for (int k = 0; k < K; ++k) {
+    auto it = s.label_ids.try_emplace(constraints.label_colors[k], static_cast<int>(s.label_ids.size())).first;
+    ids[k] = it->second;
+  }
+  s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
   Coloring out = s.coloring(constraints, s.last);
   out.solve_seconds = seconds_since(t0);
   return out;

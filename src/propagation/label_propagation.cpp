@@ -1,4 +1,21 @@
 // polychrome — Levin et al.'s constrained propagation system (Sec. 3.2, algorithm notes §5).
+//
+// Symmetric weights. The full-size matrix A(I) has identity rows for the set I (constrained
+// vertices and components without a scribble) and Laplacian rows elsewhere, with the
+// couplings to I moved to the right-hand side, so its pattern never changes: CHOLMOD analyzes
+// it once (METIS) and each refactorization is numeric only (supernodal LLᵀ).
+//
+// Changing the constraints without refactorizing (capacitance / Woodbury on the last factor).
+// Let A0 = A(I0) be the factorized "base" with solution X0, and the new constraint set differ
+// by S (vertices newly constrained), R (no longer constrained) and relabeled vertices. With
+// y = y_fixed + E_S λ + B τ (B: the couplings w_jr of the free neighbours j of R), the new
+// solution is x = A0⁻¹ y + E_R τ: the rows of S become free sources λ chosen so that x_S = c_S,
+// and the identity rows of R take values τ chosen so that their Laplacian rows hold. As
+// A0⁻¹ = P'L⁻ᵀL⁻¹P, every quantity that fixes λ and τ is an inner product of Z = L⁻¹P[E_S E_N Δy],
+// a forward solve restricted to the elimination-tree ancestors of S ∪ N ∪ supp Δy (a few
+// supernodes), and a dense (|S|+|R|)² system; one full backward solve Lᵀ gives x. Cost: a
+// stroke of 25 vertices ~ a tenth of a refactorization. Every such solve is checked against
+// the residual of the new system and falls back to a refactorization if it is not tiny.
 #include "polychrome/propagation/label_propagation.h"
 
 #include <algorithm>
@@ -10,6 +27,10 @@
 #include <deque>
 #include <string>
 
+#include <Eigen/Dense>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <suitesparse/cholmod.h>
 #include <suitesparse/umfpack.h>
 
@@ -33,10 +54,151 @@ std::string format_g(double x) {
 
 /// A cached result, keyed by its constraint set (for undo: removing the stroke just added).
 struct CacheEntry {
-  std::vector<int> vertices, labels;
-  int num_labels = 0;
+  std::vector<int> vertices, labels, ids;
   LabelProbabilities result;
 };
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Read-only view of a CHOLMOD supernodal LLᵀ factor and its supernodal elimination tree.
+struct Supernodes {
+  int n = 0, nsuper = 0;
+  const int *super = nullptr, *pi = nullptr, *px = nullptr, *s = nullptr;
+  const double* x = nullptr;
+  std::vector<int> of_column;  // column → supernode
+  std::vector<int> parent;     // supernode → parent supernode, −1 at a root
+  std::vector<int> child_offset, children;  // supernodal tree, CSR
+  std::vector<double> work;    // entries of L in each supernode's subtree
+
+  void build(const cholmod_factor* L) {
+    n = static_cast<int>(L->n);
+    nsuper = static_cast<int>(L->nsuper);
+    super = static_cast<const int*>(L->super);
+    pi = static_cast<const int*>(L->pi);
+    px = static_cast<const int*>(L->px);
+    s = static_cast<const int*>(L->s);
+    x = static_cast<const double*>(L->x);
+    of_column.assign(n, -1);
+    parent.assign(nsuper, -1);
+    for (int k = 0; k < nsuper; ++k)
+      for (int j = super[k]; j < super[k + 1]; ++j) of_column[j] = k;
+    for (int k = 0; k < nsuper; ++k) {
+      const int nscol = super[k + 1] - super[k], nsrow = pi[k + 1] - pi[k];
+      if (nsrow > nscol) parent[k] = of_column[s[pi[k] + nscol]];
+    }
+    child_offset.assign(nsuper + 1, 0);
+    for (int k = 0; k < nsuper; ++k)
+      if (parent[k] >= 0) ++child_offset[parent[k] + 1];
+    for (int k = 0; k < nsuper; ++k) child_offset[k + 1] += child_offset[k];
+    children.assign(child_offset[nsuper], 0);
+    std::vector<int> fill(child_offset.begin(), child_offset.end() - 1);
+    work.assign(nsuper, 0.0);
+    for (int k = 0; k < nsuper; ++k) {  // children before parents
+      if (parent[k] >= 0) children[fill[parent[k]]++] = k;
+      work[k] += double(pi[k + 1] - pi[k]) * (super[k + 1] - super[k]);
+      if (parent[k] >= 0) work[parent[k]] += work[k];
+    }
+  }
+};
+
+/// Z = L⁻¹ B for a sparse B (m columns; rows in the factor's order), kept only on the
+/// supernodes that the forward solve reaches: the ancestors of the supernodes holding B's rows.
+struct PathSolve {
+  std::vector<int> visited;  // supernodes, ascending (a topological order: parents come later)
+  std::vector<int> offset;   // supernode → offset of its block (nscol × m, column-major), −1
+  std::vector<double> z;
+  int m = 0;
+
+  void run(const Supernodes& L, const std::vector<std::vector<std::pair<int, double>>>& columns) {
+    m = static_cast<int>(columns.size());
+    offset.assign(L.nsuper, -1);
+    visited.clear();
+    for (const auto& col : columns)
+      for (const auto& [row, v] : col)
+        for (int k = L.of_column[row]; k >= 0 && offset[k] == -1; k = L.parent[k]) offset[k] = -2, visited.push_back(k);
+    std::sort(visited.begin(), visited.end());
+    size_t total = 0;
+    for (int k : visited) offset[k] = static_cast<int>(total), total += size_t(L.super[k + 1] - L.super[k]) * m;
+    z.assign(total, 0.0);
+    for (int c = 0; c < m; ++c)
+      for (const auto& [row, v] : columns[c]) {
+        const int k = L.of_column[row], nscol = L.super[k + 1] - L.super[k];
+        z[offset[k] + size_t(c) * nscol + (row - L.super[k])] += v;
+      }
+    Eigen::MatrixXd below;
+    for (int k : visited) {
+      const int k1 = L.super[k], nscol = L.super[k + 1] - k1, nsrow = L.pi[k + 1] - L.pi[k];
+      Eigen::Map<const Eigen::MatrixXd> Lk(L.x + L.px[k], nsrow, nscol);
+      Eigen::Map<Eigen::MatrixXd> Y(z.data() + offset[k], nscol, m);
+      Lk.topRows(nscol).triangularView<Eigen::Lower>().solveInPlace(Y);
+      if (nsrow == nscol) continue;
+      below.noalias() = Lk.bottomRows(nsrow - nscol) * Y;
+      const int* rows = L.s + L.pi[k] + nscol;
+      for (int i = 0; i < nsrow - nscol; ++i) {
+        const int r = rows[i], t = L.of_column[r], tcol = L.super[t + 1] - L.super[t];
+        double* dst = z.data() + offset[t] + (r - L.super[t]);
+        for (int c = 0; c < m; ++c) dst[size_t(c) * tcol] -= below(i, c);
+      }
+    }
+  }
+
+  /// Dense copy of the reached rows: returns the rows (factor order) and Z restricted to them.
+  void gather(const Supernodes& L, std::vector<int>* rows, Eigen::MatrixXd* Z) const {
+    rows->clear();
+    for (int k : visited)
+      for (int j = L.super[k]; j < L.super[k + 1]; ++j) rows->push_back(j);
+    Z->resize(rows->size(), m);
+    size_t r0 = 0;
+    for (int k : visited) {
+      const int nscol = L.super[k + 1] - L.super[k];
+      Z->middleRows(r0, nscol) = Eigen::Map<const Eigen::MatrixXd>(z.data() + offset[k], nscol, m);
+      r0 += nscol;
+    }
+  }
+};
+
+/// Solves Lᵀ X = Y in place for X (#V × K, row-major, factor order), every supernode after its
+/// ancestors. Row-major K-vectors keep the gathers of the rows below a supernode contiguous;
+/// independent subtrees run as parallel TBB tasks.
+void backward_supernode(const Supernodes& L, int k, RowMatrix& X, RowMatrix& below, RowMatrix& Xs) {
+  const int K = static_cast<int>(X.cols());
+  const int k1 = L.super[k], nscol = L.super[k + 1] - k1, nsrow = L.pi[k + 1] - L.pi[k];
+  Eigen::Map<const Eigen::MatrixXd> Lk(L.x + L.px[k], nsrow, nscol);
+  Xs = X.middleRows(k1, nscol);
+  if (nsrow > nscol) {
+    const int nb = nsrow - nscol;
+    const int* rows = L.s + L.pi[k] + nscol;
+    below.resize(nb, K);
+    for (int i = 0; i < nb; ++i) below.row(i) = X.row(rows[i]);
+    Xs.noalias() -= Lk.bottomRows(nb).transpose() * below;
+  }
+  Lk.topRows(nscol).transpose().triangularView<Eigen::Upper>().solveInPlace(Xs);
+  X.middleRows(k1, nscol) = Xs;
+}
+
+void backward_subtree(const Supernodes& L, int root, RowMatrix& X) {
+  RowMatrix below, Xs;
+  std::vector<int> stack = {root};
+  while (!stack.empty()) {
+    const int k = stack.back();
+    stack.pop_back();
+    backward_supernode(L, k, X, below, Xs);
+    const int c0 = L.child_offset[k], c1 = L.child_offset[k + 1];
+    // Large independent subtrees in parallel, the rest in this task.
+    int big = 0;
+    for (int c = c0; c < c1; ++c) big += L.work[L.children[c]] > 200000;
+    if (big >= 2) {
+      tbb::parallel_for(c0, c1, [&](int c) { backward_subtree(L, L.children[c], X); });
+    } else {
+      for (int c = c0; c < c1; ++c) stack.push_back(L.children[c]);
+    }
+  }
+}
+
+void backward_solve(const Supernodes& L, RowMatrix& X) {
+  for (int k = 0; k < L.nsuper; ++k)
+    if (L.parent[k] < 0) backward_subtree(L, k, X);
+}
 
 }  // namespace
 
@@ -59,9 +221,14 @@ struct LabelPropagator::Impl {
   cholmod_sparse* A = nullptr;         // n×n upper triangle, fixed pattern
   std::vector<int> entry_edge;         // per entry of A: the edge id, −1 on the diagonal
   cholmod_factor* symbolic = nullptr;  // the analysis, never factorized
-  cholmod_factor* factor = nullptr;    // numeric factor of the matrix for factor_identity
-  std::vector<char> factor_identity;   // rows that are identity rows in `factor`
+  cholmod_factor* factor = nullptr;    // numeric factor of the base A(base_identity)
   std::vector<int> iperm;              // vertex → position in the factor's ordering
+  Supernodes supernodes;
+  // The base: what `factor` was computed for, and its solution.
+  std::vector<char> base_identity;  // identity rows (constrained or excluded)
+  std::vector<int> base_label;      // label id per vertex, −1 when free or excluded
+  std::vector<int> base_ids;        // label id of each column of base_x
+  std::vector<double> base_x;       // #V × base_ids.size(), row-major, unclamped
 
   ~Impl() {
     if (cholmod_started) {
@@ -75,6 +242,12 @@ struct LabelPropagator::Impl {
   void check_cholmod(const char* what) {
     if (cc.status < CHOLMOD_OK)
       throw SolverError(std::string(kWhere) + ": " + what + " failed (CHOLMOD status " + std::to_string(cc.status) + ")");
+  }
+
+  void drop_factor() {
+    if (cholmod_started && factor) cholmod_free_factor(&factor, &cc);
+    base_x.clear();
+    base_ids.clear();
   }
 
   /// Degrees and components for symmetric weights.
@@ -105,11 +278,10 @@ struct LabelPropagator::Impl {
   /// The full-size pattern and its symbolic analysis (once: it depends on the mesh only).
   void analyze() {
     const size_t ne = edges.size();
-    // Full-size pattern: column j holds the neighbours i < j (one-rings are sorted) and j.
     cholmod_start(&cc);
     cholmod_started = true;
     cc.supernodal = CHOLMOD_SUPERNODAL;
-    cc.final_ll = false;
+    cc.final_ll = true;
     // Relaxed supernode amalgamation (defaults 4/16/48, 0.8/0.1/0.05): larger dense blocks for
     // BLAS at the cost of a few explicit zeros; measured ~1.8x faster numeric factorization of
     // mesh Laplacians (200K vertices, METIS).
@@ -132,6 +304,7 @@ struct LabelPropagator::Impl {
       cc.method[0].ordering = options.ordering == FillOrdering::Metis ? CHOLMOD_METIS : CHOLMOD_AMD;
       cc.postorder = true;
     }
+    // Full-size pattern: column j holds the neighbours i < j (one-rings are sorted) and j.
     const size_t nnz = ne + n;
     A = cholmod_allocate_sparse(n, n, nnz, /*sorted*/ 1, /*packed*/ 1, /*stype*/ 1, CHOLMOD_REAL, &cc);
     check_cholmod("allocating the matrix");
@@ -173,8 +346,8 @@ struct LabelPropagator::Impl {
   }
 
   void refactorize(const std::vector<char>& identity) {
+    drop_factor();
     fill_values(identity);
-    if (factor) cholmod_free_factor(&factor, &cc);
     factor = cholmod_copy_factor(symbolic, &cc);
     check_cholmod("copying the analysis");
     cholmod_factorize(A, factor, &cc);
@@ -182,61 +355,191 @@ struct LabelPropagator::Impl {
     if (cc.status == CHOLMOD_NOT_POSDEF)
       throw SolverError(std::string(kWhere) + ": the propagation matrix is not positive definite (column " +
                         std::to_string(factor->minor) + ")");
-    factor_identity = identity;
+    if (!factor->is_super || !factor->is_ll)
+      throw SolverError(std::string(kWhere) + ": expected a supernodal LL' factorization");
+    supernodes.build(factor);
+    base_identity = identity;
   }
 
-  /// Updates `factor` from factor_identity to `identity` row by row; returns the rows changed.
-  int update(const std::vector<char>& identity) {
-    if (factor->is_super) {
-      // rowdel / rowadd need a simplicial LDLᵀ factor.
-      cholmod_change_factor(CHOLMOD_REAL, /*to_ll*/ false, /*to_super*/ false, /*to_packed*/ false,
-                            /*to_monotonic*/ true, factor, &cc);
-      check_cholmod("converting the factor to simplicial LDL'");
+  /// X (#V × K, row-major) = A(base)⁻¹ B for the constraints col_of (target column per vertex).
+  void full_solve(const std::vector<int>& col_of, int K, std::vector<double>* X) {
+    cholmod_dense* B = cholmod_zeros(n, K, CHOLMOD_REAL, &cc);
+    check_cholmod("allocating the right-hand sides");
+    double* Bx = static_cast<double*>(B->x);
+    for (int v = 0; v < n; ++v) {
+      if (col_of[v] >= 0) {
+        Bx[v + size_t(col_of[v]) * n] = 1.0;
+        continue;
+      }
+      if (base_identity[v]) continue;
+      for (int r = ring_offset[v]; r < ring_offset[v + 1]; ++r) {
+        const int u = ring_vertex[r];
+        if (col_of[u] >= 0) Bx[v + size_t(col_of[u]) * n] += weights.edge[ring_edge[r]];
+      }
     }
-    int changed = 0;
-    // 1. New identity rows (newly constrained vertices): delete their rows.
+    cholmod_dense* Xd = cholmod_solve(CHOLMOD_A, factor, B, &cc);
+    cholmod_free_dense(&B, &cc);
+    check_cholmod("the triangular solves");
+    const double* Xx = static_cast<const double*>(Xd->x);
+    X->assign(size_t(n) * K, 0.0);
     for (int v = 0; v < n; ++v)
-      if (identity[v] && !factor_identity[v]) {
-        cholmod_rowdel(iperm[v], nullptr, factor, &cc);
-        check_cholmod("deleting a row of the factor");
-        factor_identity[v] = 1;
-        ++changed;
-      }
-    // 2. Rows that become free again: add them back, coupled to the rows already free.
-    cholmod_sparse* R = cholmod_allocate_sparse(n, 1, 64, true, true, 0, CHOLMOD_REAL, &cc);
-    check_cholmod("allocating a row");
-    std::vector<std::pair<int, double>> col;
-    for (int v = 0; v < n; ++v)
-      if (!identity[v] && factor_identity[v]) {
-        col.clear();
-        for (int r = ring_offset[v]; r < ring_offset[v + 1]; ++r) {
-          const int u = ring_vertex[r];
-          if (!factor_identity[u]) col.emplace_back(iperm[u], -weights.edge[ring_edge[r]]);
-        }
-        col.emplace_back(iperm[v], degree[v]);
-        std::sort(col.begin(), col.end());
-        if (R->nzmax < col.size()) cholmod_reallocate_sparse(col.size(), R, &cc);
-        int* Rp = static_cast<int*>(R->p);
-        int* Ri = static_cast<int*>(R->i);
-        double* Rx = static_cast<double*>(R->x);
-        Rp[0] = 0;
-        Rp[1] = static_cast<int>(col.size());
-        for (size_t q = 0; q < col.size(); ++q) Ri[q] = col[q].first, Rx[q] = col[q].second;
-        cholmod_rowadd(iperm[v], R, factor, &cc);
-        if (cc.status < CHOLMOD_OK) cholmod_free_sparse(&R, &cc);
-        check_cholmod("adding a row to the factor");
-        factor_identity[v] = 0;
-        ++changed;
-      }
-    cholmod_free_sparse(&R, &cc);
-    return changed;
+      for (int k = 0; k < K; ++k) (*X)[size_t(v) * K + k] = Xx[v + size_t(k) * n];
+    cholmod_free_dense(&Xd, &cc);
   }
 
-  LabelProbabilities solve_symmetric(const std::vector<int>& vertices, const std::vector<int>& labels, int K) {
+  /// The new solution from the base factorization (see the top of the file); false when the
+  /// change is too large, the excluded components differ, or the result fails its residual check.
+  bool solve_from_base(const std::vector<int>& col_of, const std::vector<int>& ids, const std::vector<char>& identity,
+                       std::vector<double>* Xout, int* changed) {
+    const int K = static_cast<int>(ids.size()), Kb = static_cast<int>(base_ids.size());
+    std::vector<int> base_col(K, -1);  // target column → base column
+    for (int k = 0; k < K; ++k)
+      for (int b = 0; b < Kb; ++b)
+        if (base_ids[b] == ids[k]) base_col[k] = b;
+    auto target_col = [&](int id) {  // base label id → target column, −1 if gone
+      for (int k = 0; k < K; ++k)
+        if (ids[k] == id) return k;
+      return -1;
+    };
+    std::vector<int> S, R, Q;
+    for (int v = 0; v < n; ++v) {
+      const bool c1 = col_of[v] >= 0, c0 = base_label[v] >= 0;
+      if ((identity[v] && !c1) != (base_identity[v] && !c0)) return false;  // excluded components changed
+      if (c1 && !c0) S.push_back(v);
+      else if (!c1 && c0) R.push_back(v);
+      else if (c1 && c0 && ids[col_of[v]] != base_label[v]) Q.push_back(v);
+    }
+    *changed = static_cast<int>(S.size() + R.size() + Q.size());
+    if (*changed > options.max_incremental_rows) return false;
+    const int nS = static_cast<int>(S.size()), nR = static_cast<int>(R.size());
+    std::vector<int> idx(n, -1);  // position in S, in R, or in N
+    for (int i = 0; i < nS; ++i) idx[S[i]] = i;
+    for (int i = 0; i < nR; ++i) idx[R[i]] = i;
+    auto free_both = [&](int j) { return !identity[j] && !base_identity[j]; };  // F0 \ S ∩ F1
+    // N: the free neighbours of R.
+    std::vector<int> N;
+    for (int r : R)
+      for (int q = ring_offset[r]; q < ring_offset[r + 1]; ++q) {
+        const int j = ring_vertex[q];
+        if (free_both(j) && idx[j] < 0) idx[j] = static_cast<int>(N.size()), N.push_back(j);
+      }
+    const int nN = static_cast<int>(N.size());
+    // Δy = y_fixed − y0 (sparse, K target columns).
+    std::vector<std::vector<std::pair<int, double>>> dy(K);
+    auto add = [&](int v, int k, double val) {
+      if (k >= 0) dy[k].emplace_back(iperm[v], val);
+    };
+    for (int q : Q) {
+      const int k1 = col_of[q], k0 = target_col(base_label[q]);
+      add(q, k1, 1.0), add(q, k0, -1.0);
+      for (int p = ring_offset[q]; p < ring_offset[q + 1]; ++p)
+        if (free_both(ring_vertex[p])) {
+          const double w = weights.edge[ring_edge[p]];
+          add(ring_vertex[p], k1, w), add(ring_vertex[p], k0, -w);
+        }
+    }
+    for (int r : R) {
+      const int k0 = target_col(base_label[r]);
+      add(r, k0, -1.0);
+      for (int p = ring_offset[r]; p < ring_offset[r + 1]; ++p)
+        if (free_both(ring_vertex[p])) add(ring_vertex[p], k0, -weights.edge[ring_edge[p]]);
+    }
+    for (int s : S)
+      for (int p = ring_offset[s]; p < ring_offset[s + 1]; ++p) {
+        const int j = ring_vertex[p];
+        if (base_label[j] >= 0) add(s, target_col(base_label[j]), -weights.edge[ring_edge[p]]);
+      }
+    // Z = L⁻¹ P [E_S, E_N, Δy] on the reached supernodes.
+    std::vector<std::vector<std::pair<int, double>>> cols;
+    cols.reserve(nS + nN + K);
+    for (int s : S) cols.push_back({{iperm[s], 1.0}});
+    for (int j : N) cols.push_back({{iperm[j], 1.0}});
+    for (auto& c : dy) cols.push_back(std::move(c));
+    PathSolve ps;
+    ps.run(supernodes, cols);
+    std::vector<int> rows;
+    Eigen::MatrixXd Z;
+    ps.gather(supernodes, &rows, &Z);
+    const Eigen::MatrixXd G = Z.transpose() * Z;
+    // x0 at S and N in target columns.
+    auto x0 = [&](int v, int k) { return base_col[k] >= 0 ? base_x[size_t(v) * Kb + base_col[k]] : 0.0; };
+    Eigen::MatrixXd BN = Eigen::MatrixXd::Zero(nN, nR);  // B_N(j, r) = w_jr
+    Eigen::MatrixXd LR = Eigen::MatrixXd::Zero(nR, nR);  // D_R − W_RR
+    Eigen::MatrixXd WRc = Eigen::MatrixXd::Zero(nR, K);  // W_{R,C1} c1
+    for (int r : R) {
+      LR(idx[r], idx[r]) = degree[r];
+      for (int p = ring_offset[r]; p < ring_offset[r + 1]; ++p) {
+        const int j = ring_vertex[p];
+        const double w = weights.edge[ring_edge[p]];
+        if (col_of[j] < 0 && base_label[j] >= 0) LR(idx[r], idx[j]) -= w;  // j ∈ R
+        else if (col_of[j] >= 0) WRc(idx[r], col_of[j]) += w;
+        else if (free_both(j)) BN(idx[j], idx[r]) = w;
+      }
+    }
+    Eigen::MatrixXd xS(nS, K), xN(nN, K);
+    for (int i = 0; i < nS; ++i)
+      for (int k = 0; k < K; ++k) xS(i, k) = x0(S[i], k) + G(i, nS + nN + k);
+    for (int i = 0; i < nN; ++i)
+      for (int k = 0; k < K; ++k) xN(i, k) = x0(N[i], k) + G(nS + i, nS + nN + k);
+    const Eigen::MatrixXd GSB = G.block(0, nS, nS, nN) * BN;
+    const Eigen::MatrixXd GBB = BN.transpose() * G.block(nS, nS, nN, nN) * BN;
+    Eigen::MatrixXd M(nS + nR, nS + nR), rhs(nS + nR, K);
+    M.topLeftCorner(nS, nS) = G.topLeftCorner(nS, nS);
+    M.topRightCorner(nS, nR) = GSB;
+    M.bottomLeftCorner(nR, nS) = GSB.transpose();
+    M.bottomRightCorner(nR, nR) = GBB - LR;
+    for (int i = 0; i < nS; ++i)
+      for (int k = 0; k < K; ++k) rhs(i, k) = (col_of[S[i]] == k ? 1.0 : 0.0) - xS(i, k);
+    rhs.bottomRows(nR) = -(WRc + BN.transpose() * xN);
+    Eigen::MatrixXd sol = nS + nR > 0 ? Eigen::MatrixXd(M.fullPivLu().solve(rhs)) : Eigen::MatrixXd(0, K);
+    if (!sol.allFinite()) return false;
+    // V = Z (coefficients): Δy columns as they are, λ on S, B_N τ on N.
+    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nN + K, K);
+    coef.topRows(nS) = sol.topRows(nS);
+    coef.middleRows(nS, nN) = BN * sol.bottomRows(nR);
+    coef.bottomRows(K).setIdentity();
+    const Eigen::MatrixXd V = Z * coef;
+    RowMatrix Y = RowMatrix::Zero(n, K);
+    for (size_t u = 0; u < rows.size(); ++u) Y.row(rows[u]) = V.row(u);
+    backward_solve(supernodes, Y);
+    std::vector<double>& X = *Xout;
+    X.resize(size_t(n) * K);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8192), [&](const tbb::blocked_range<int>& range) {
+      for (int v = range.begin(); v != range.end(); ++v)
+        for (int k = 0; k < K; ++k) X[size_t(v) * K + k] = x0(v, k) + Y(iperm[v], k);
+    });
+    for (int i = 0; i < nR; ++i)
+      for (int k = 0; k < K; ++k) X[size_t(R[i]) * K + k] += sol(nS + i, k);
+    // Residual of the new system on its free rows (relative to the row's degree).
+    const double worst = tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, n, 8192), 0.0,
+        [&](const tbb::blocked_range<int>& range, double acc) {
+          for (int i = range.begin(); i != range.end(); ++i) {
+            if (identity[i]) continue;
+            for (int k = 0; k < K; ++k) {
+              double r = degree[i] * X[size_t(i) * K + k];
+              for (int p = ring_offset[i]; p < ring_offset[i + 1]; ++p) {
+                const int j = ring_vertex[p];
+                const double xj = col_of[j] >= 0 ? (col_of[j] == k ? 1.0 : 0.0) : X[size_t(j) * K + k];
+                r -= weights.edge[ring_edge[p]] * xj;
+              }
+              const double rel = degree[i] > 0 ? std::abs(r) / degree[i] : std::abs(r);
+              acc = std::isfinite(rel) ? std::max(acc, rel) : INFINITY;
+            }
+          }
+          return acc;
+        },
+        [](double a, double b) { return std::max(a, b); });
+    return worst <= options.incremental_tolerance;
+  }
+
+  LabelProbabilities solve_symmetric(const std::vector<int>& vertices, const std::vector<int>& labels,
+                                     const std::vector<int>& ids) {
+    const int K = static_cast<int>(ids.size());
     LabelProbabilities out;
     out.num_labels = K;
-    std::vector<int> label_of(n, -1);
-    for (size_t q = 0; q < vertices.size(); ++q) label_of[vertices[q]] = labels[q];
+    std::vector<int> col_of(n, -1);
+    for (size_t q = 0; q < vertices.size(); ++q) col_of[vertices[q]] = labels[q];
     // Components without any scribble are excluded: identity rows, uncolored.
     std::vector<char> has_scribble(num_components, 0);
     for (int v : vertices) has_scribble[component[v]] = 1;
@@ -244,64 +547,49 @@ struct LabelPropagator::Impl {
     out.colored.assign(n, 1);
     for (int v = 0; v < n; ++v) {
       if (!has_scribble[component[v]]) identity[v] = 1, out.colored[v] = 0, ++out.uncolored;
-      if (label_of[v] >= 0) identity[v] = 1;
+      if (col_of[v] >= 0) identity[v] = 1;
     }
     auto t0 = std::chrono::steady_clock::now();
-    int diff = 0;
-    if (factor)
-      for (int v = 0; v < n; ++v) diff += identity[v] != factor_identity[v];
-    if (factor && options.incremental && diff <= options.max_incremental_rows) {
-      out.changed_rows = update(identity);
-      out.incremental = true;
-    } else {
+    std::vector<double> X;
+    bool done = false;
+    if (factor && options.incremental && !base_label.empty()) {
+      done = solve_from_base(col_of, ids, identity, &X, &out.changed_rows);
+      out.incremental = done;
+    }
+    if (!done) {
       refactorize(identity);
+      out.factor_seconds = seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      full_solve(col_of, K, &X);
+      base_label.assign(n, -1);
+      for (int v = 0; v < n; ++v)
+        if (col_of[v] >= 0) base_label[v] = ids[col_of[v]];
+      base_ids = ids;
+      base_x = X;
       out.changed_rows = n;
     }
-    out.factor_seconds = seconds_since(t0);
-    // Right-hand sides: indicator rows for the constraints, Σ_{j constrained} w_ij e_label(j)
-    // for free rows (the couplings moved out of the matrix).
-    t0 = std::chrono::steady_clock::now();
-    cholmod_dense* B = cholmod_zeros(n, K, CHOLMOD_REAL, &cc);
-    check_cholmod("allocating the right-hand sides");
-    double* Bx = static_cast<double*>(B->x);
-    for (int v = 0; v < n; ++v) {
-      if (label_of[v] >= 0) {
-        Bx[v + size_t(label_of[v]) * n] = 1.0;
-        continue;
-      }
-      if (identity[v]) continue;
-      for (int r = ring_offset[v]; r < ring_offset[v + 1]; ++r) {
-        const int u = ring_vertex[r];
-        if (label_of[u] >= 0) Bx[v + size_t(label_of[u]) * n] += weights.edge[ring_edge[r]];
-      }
-    }
-    cholmod_dense* X = cholmod_solve(CHOLMOD_A, factor, B, &cc);
-    cholmod_free_dense(&B, &cc);
-    check_cholmod("the triangular solves");
-    const double* Xx = static_cast<const double*>(X->x);
+    out.solve_seconds = seconds_since(t0);
     out.p.assign(size_t(n) * K, 0.0);
     double min_p = 0;
     bool finite = true;
     for (int v = 0; v < n; ++v) {
       if (!out.colored[v]) continue;
       double* row = &out.p[size_t(v) * K];
-      if (label_of[v] >= 0) {
-        row[label_of[v]] = 1.0;  // exact, whatever the rounding of the identity row
+      if (col_of[v] >= 0) {
+        row[col_of[v]] = 1.0;  // exact, whatever the rounding
         continue;
       }
       for (int k = 0; k < K; ++k) {
-        const double x = Xx[v + size_t(k) * n];
+        const double x = X[size_t(v) * K + k];
         finite &= std::isfinite(x);
         min_p = std::min(min_p, x);
         row[k] = std::clamp(x, 0.0, 1.0);
       }
     }
-    cholmod_free_dense(&X, &cc);
     if (!finite) throw SolverError(std::string(kWhere) + ": the solve produced non-finite values");
     // The maximum principle: P is a convex combination (up to rounding).
     assert(min_p >= -1e-9);
     (void)min_p;
-    out.solve_seconds = seconds_since(t0);
     return out;
   }
 
@@ -441,7 +729,8 @@ void LabelPropagator::set_weights(PropagationWeights weights) {
       throw InputError(kWhere, "weight " + std::to_string(e), "must be finite and >= 0, got " + std::to_string(w[e]));
   s.weights = std::move(weights);
   s.cache.clear();
-  if (s.cholmod_started && s.factor) cholmod_free_factor(&s.factor, &s.cc);
+  s.drop_factor();
+  s.base_label.clear();
   if (s.weights.symmetric && s.n > 0) {
     if (!s.symbolic) s.analyze();
     s.prepare_symmetric();
@@ -464,11 +753,25 @@ std::vector<int> LabelPropagator::ordering() const {
 
 LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, const std::vector<int>& labels,
                                           int num_labels) {
+  if (num_labels < 0) throw InputError(kWhere, "constraints", "negative label count");
+  std::vector<int> ids(num_labels);
+  for (int k = 0; k < num_labels; ++k) ids[k] = k;
+  return solve(vertices, labels, ids);
+}
+
+LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, const std::vector<int>& labels,
+                                          const std::vector<int>& label_ids) {
   Impl& s = *impl_;
+  const int num_labels = static_cast<int>(label_ids.size());
   if (vertices.size() != labels.size())
     throw InputError(kWhere, "constraints", std::to_string(vertices.size()) + " vertices but " +
                                                 std::to_string(labels.size()) + " labels");
-  if (num_labels < 0) throw InputError(kWhere, "constraints", "negative label count");
+  {
+    std::vector<int> sorted_ids = label_ids;
+    std::sort(sorted_ids.begin(), sorted_ids.end());
+    if (std::adjacent_find(sorted_ids.begin(), sorted_ids.end()) != sorted_ids.end())
+      throw InputError(kWhere, "constraints", "label ids are not unique");
+  }
   std::vector<char> seen(s.n, 0);
   for (size_t q = 0; q < vertices.size(); ++q) {
     if (vertices[q] < 0 || vertices[q] >= s.n)
@@ -486,7 +789,7 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
   std::vector<int> sv(order.size()), sl(order.size());
   for (size_t q = 0; q < order.size(); ++q) sv[q] = vertices[order[q]], sl[q] = labels[order[q]];
   for (auto it = s.cache.begin(); it != s.cache.end(); ++it)
-    if (it->num_labels == num_labels && it->vertices == sv && it->labels == sl) {
+    if (it->ids == label_ids && it->vertices == sv && it->labels == sl) {
       LabelProbabilities r = it->result;
       r.factor_seconds = r.solve_seconds = 0;
       r.incremental = true;
@@ -497,12 +800,14 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
   if (s.n == 0) {
     r.num_labels = num_labels;
   } else if (s.weights.symmetric) {
-    r = s.solve_symmetric(sv, sl, num_labels);
+    r = s.solve_symmetric(sv, sl, label_ids);
   } else {
     r = s.solve_literal(sv, sl, num_labels);
   }
-  s.cache.push_front({std::move(sv), std::move(sl), num_labels, r});
-  if (s.cache.size() > 4) s.cache.pop_back();
+  // Keep a few recent results (at most ~64 MB of them).
+  const size_t bytes = r.p.size() * sizeof(double);
+  s.cache.push_front({std::move(sv), std::move(sl), label_ids, r});
+  while (s.cache.size() > 4 || (s.cache.size() > 1 && s.cache.size() * bytes > (size_t(64) << 20))) s.cache.pop_back();
   return r;
 }
 

@@ -177,6 +177,13 @@ TEST(Colorizer, IncrementalStrokesMatchFromScratch) {
   EXPECT_LT(max_diff(removed, fresh2.solve(constraints_of(fresh2, fewer))), 1.0 / 255);
   // colorize() gives the same as solve().
   EXPECT_LT(max_diff(session.colorize(more), added), 1e-12);
+  // Removing the first stroke renumbers the labels (green becomes label 0): still incremental.
+  Scribbles shifted = more;
+  shifted.strokes.erase(shifted.strokes.begin());
+  Coloring sh = session.solve(constraints_of(session, shifted));
+  EXPECT_TRUE(session.last_probabilities().incremental);
+  Colorizer fresh3(m, basic());
+  EXPECT_LT(max_diff(sh, fresh3.solve(constraints_of(fresh3, shifted))), 1.0 / 255);
 }
 
 TEST(Colorizer, LiteralWeightsRunOrFailWithSolverError) {

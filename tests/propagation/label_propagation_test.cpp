@@ -289,3 +289,29 @@ TEST(LabelPropagation, RejectsBadInput) {
   auto none = lp.solve({}, {}, 0);
   EXPECT_EQ(none.uncolored, m.num_vertices());
 }
+
+TEST(LabelPropagation, IncrementalWithLabelsAppearingAndDisappearing) {
+  Mesh m = test::icosphere(4);  // 2562 vertices
+  Topology t = build_topology(m);
+  auto w = random_weights(t.edges.size(), 12, 1e-3);
+  LabelPropagator session(t, m.num_vertices(), symmetric(w));
+  // ids name the labels: 10 = red, 20 = green, 30 = blue.
+  auto r0 = session.solve({1, 2, 3, 500, 501, 1500}, {0, 0, 0, 1, 1, 0}, std::vector<int>{10, 20});
+  EXPECT_FALSE(r0.incremental);
+  // Red disappears (its vertices removed), blue appears; the columns are now (green, blue).
+  std::vector<int> cv = {500, 501, 900, 901, 902, 1500}, cl = {0, 0, 1, 1, 1, 1};
+  auto r1 = session.solve(cv, cl, std::vector<int>{20, 30});
+  EXPECT_TRUE(r1.incremental);
+  LabelPropagator fresh(t, m.num_vertices(), symmetric(w));
+  EXPECT_LT(max_diff(r1, fresh.solve(cv, cl, 2)), 1e-9);
+  // Too many changes for the capacitance update: a refactorization, same answer.
+  PropagationOptions o;
+  o.max_incremental_rows = 2;
+  LabelPropagator small(t, m.num_vertices(), symmetric(w), o);
+  small.solve({1, 2, 3}, {0, 0, 0}, 1);
+  auto r2 = small.solve({1, 2, 3, 4, 5, 6, 7}, {0, 0, 0, 0, 0, 0, 0}, 1);
+  EXPECT_FALSE(r2.incremental);
+  auto r3 = small.solve({1, 2, 3, 4, 5, 6}, {0, 0, 0, 0, 0, 0}, 1);
+  EXPECT_TRUE(r3.incremental);
+  EXPECT_THROW(session.solve({1}, {0}, std::vector<int>{4, 4}), InputError);
+}

@@ -13,8 +13,8 @@
 // SPD system L_ff x_f = −L_fc x_c of the weighted graph Laplacian (random walker). It is kept at
 // full size — constrained rows (and vertices in components without a scribble) are identity
 // rows — so the nonzero pattern never changes: analyzed once (CHOLMOD, in the constructor),
-// factorized numerically per constraint set (supernodal), and updated when only a few
-// constraints change (cholmod_rowdel / cholmod_rowadd on a simplicial LDLᵀ).
+// factorized numerically per constraint set (supernodal LLᵀ); when only a few constraints
+// change, the new solution comes from the previous factorization by a small capacitance system.
 // Non-symmetric weights (Eq. 4 literal): the reduced free system (I − K_ff) x_f = K_fc x_c is
 // factorized with UMFPACK for every constraint set.
 #pragma once
@@ -37,10 +37,14 @@ enum class FillOrdering {
 struct PropagationOptions {
   FillOrdering ordering = FillOrdering::Metis;
   std::vector<int> permutation;  ///< FillOrdering::Given: #V fill-reducing order (a permutation of 0..#V−1)
-  /// Update the previous factorization instead of refactorizing when at most this many rows
-  /// change (constrained ↔ free); beyond it a supernodal refactorization is cheaper.
-  int max_incremental_rows = 1500;
+  /// Solve from the last factorization (capacitance updates, see label_propagation.cpp) while
+  /// at most this many vertices differ from its constraints (added, removed or relabeled);
+  /// beyond it the matrix is refactorized.
+  int max_incremental_rows = 600;
   bool incremental = true;  ///< false: every solve refactorizes
+  /// An incremental solve is accepted when every free row's residual, relative to the row's
+  /// Σ_j w_ij, is below this; else the matrix is refactorized.
+  double incremental_tolerance = 1e-9;
   /// Reachability threshold for non-symmetric weights: k_ij below it count as 0 when finding
   /// the vertices whose walk can reach a scribble.
   double literal_zero = 1e-14;
@@ -56,8 +60,8 @@ struct LabelProbabilities {
   /// weights also closed loops of the walk).
   std::vector<char> colored;
   int uncolored = 0;
-  bool incremental = false;   ///< the factorization was updated, not recomputed
-  int changed_rows = 0;       ///< rows updated (incremental) or the size of the system
+  bool incremental = false;   ///< solved from the previous factorization (or a cached result)
+  int changed_rows = 0;       ///< constraints changed since the factorization, or #V after a refactorization
   double factor_seconds = 0;  ///< numerical factorization or update
   double solve_seconds = 0;   ///< triangular solves
 };
@@ -78,6 +82,11 @@ class LabelPropagator {
   /// Throws InputError on bad ids/labels, SolverError when the system cannot be solved (e.g.
   /// Eq. 4 literal weights making it singular).
   LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels, int num_labels);
+  /// The same with a stable id per label (label_ids[k] names column k; unique): a label keeps its
+  /// id from one solve to the next even when the column order changes, so that incremental
+  /// solves can relate the columns (the Colorizer uses one id per color).
+  LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels,
+                           const std::vector<int>& label_ids);
 
   /// New weights on the same mesh (e.g. another method, new feature lines): keeps the symbolic
   /// analysis, drops the factorization and cached results.
