@@ -109,7 +109,8 @@ struct PathSolve {
   std::vector<double> z;
   int m = 0;
 
-  void run(const Supernodes& L, const std::vector<std::vector<std::pair<int, double>>>& columns) {
+  /// False (nothing computed) when Z would need more than max_values doubles.
+  bool run(const Supernodes& L, const std::vector<std::vector<std::pair<int, double>>>& columns, size_t max_values) {
     m = static_cast<int>(columns.size());
     offset.assign(L.nsuper, -1);
     visited.clear();
@@ -119,6 +120,7 @@ struct PathSolve {
     std::sort(visited.begin(), visited.end());
     size_t total = 0;
     for (int k : visited) offset[k] = static_cast<int>(total), total += size_t(L.super[k + 1] - L.super[k]) * m;
+    if (total > max_values) return false;
     z.assign(total, 0.0);
     for (int c = 0; c < m; ++c)
       for (const auto& [row, v] : columns[c]) {
@@ -140,6 +142,7 @@ struct PathSolve {
         for (int c = 0; c < m; ++c) dst[size_t(c) * tcol] -= below(i, c);
       }
     }
+    return true;
   }
 
   /// Dense copy of the reached rows: returns the rows (factor order) and Z restricted to them.
@@ -456,7 +459,7 @@ struct LabelPropagator::Impl {
     for (int j : N) cols.push_back({{iperm[j], 1.0}});
     for (auto& c : dy) cols.push_back(std::move(c));
     PathSolve ps;
-    ps.run(supernodes, cols);
+    if (!ps.run(supernodes, cols, size_t(16) << 20)) return false;  // Z over 128 MB: refactorize instead
     std::vector<int> rows;
     Eigen::MatrixXd Z;
     ps.gather(supernodes, &rows, &Z);
