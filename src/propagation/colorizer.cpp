@@ -15,6 +15,7 @@
 #include <map>
 #include <ostream>
 #include <string>
+#include <thread>
 
 #include "polychrome/descriptors/diffusion_distance.h"
 #include "polychrome/descriptors/edge_similarity.h"
@@ -151,6 +152,27 @@ struct Colorizer::Impl {
     const auto start = std::chrono::steady_clock::now();
     const int nv = mesh.num_vertices();
     const bool full = options.method == Method::Full;
+    // The symbolic analysis of the propagation system (METIS, single-threaded, ~1 s at 200K
+    // vertices) needs only the mesh's edges: run it beside the stages below.
+    std::unique_ptr<LabelPropagator> analyzed;
+    std::exception_ptr analysis_error;
+    std::thread analysis;
+    struct Joiner {
+      std::thread& t;
+      ~Joiner() {
+        if (t.joinable()) t.join();
+      }
+    } joiner{analysis};
+    if (options.weights != WeightMode::Literal && nv > 0)
+      analysis = std::thread([&] {
+        try {
+          PropagationWeights uniform;
+          uniform.edge.assign(topo.edges.size(), 1.0);
+          analyzed = std::make_unique<LabelPropagator>(topo, nv, std::move(uniform), options.solver);
+        } catch (...) {
+          analysis_error = std::current_exception();
+        }
+      });
     // Curvature.
     auto t0 = std::chrono::steady_clock::now();
     progress("curvature", 0);
@@ -193,7 +215,14 @@ struct Colorizer::Impl {
     if (full) compute_full();
     t0 = std::chrono::steady_clock::now();
     progress("weights", 0);
-    activate(options.method);  // the symbolic analysis of the system
+    if (analysis.joinable()) analysis.join();
+    if (analysis_error) std::rethrow_exception(analysis_error);
+    if (analyzed) {
+      propagator = std::move(analyzed);
+      propagator->set_weights(weights_for(options.method));
+      active = options.method;
+    }
+    activate(options.method);
     progress("weights", 1);
     timings.weights += seconds_since(t0);
     timings.total = seconds_since(start);
