@@ -44,7 +44,14 @@ struct ColorizerOptions {
   /// Full: ŝ = s (1 − penalty_strength · P); 1 is Eq. 8.
   double penalty_strength = 1.0;
   ValleyOptions valleys;            ///< Sec. 4.2 valley faces
-  FieldOptions field;               ///< Sec. 4.2 feature-line field
+  /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; geometry's default 1e-8): where the
+  /// harmonic field's vectors cancel (|F| before normalization < 0.3) its direction is noise and
+  /// would put penalties, i.e. barriers, across regions far from any valley; there F = 0, P = 0.
+  FieldOptions field = [] {
+    FieldOptions f;
+    f.min_norm = 0.3;
+    return f;
+  }();
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
   ProgressCallback progress;  ///< optional; called during preprocessing
 };

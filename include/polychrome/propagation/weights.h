@@ -25,7 +25,9 @@ struct WeightOptions {
   double global_scale = 3.0;     ///< Global: c = global_scale × median(1 − s) (notes §9: 3)
   double min_weight = 1e-12;     ///< Global: weights are floored here (keeps the mesh connected)
   double sigma_floor = 0.0;      ///< Literal: σ_i ← max(σ_i, sigma_floor); 0 = the paper
-  GeometricWeight geometric = GeometricWeight::None;
+  /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan
+  /// measured best on the PSB dev set (basic 0.889 → 0.899, full 0.895 → 0.907).
+  GeometricWeight geometric = GeometricWeight::Cotan;
 };
 
 /// The weights of one propagation system.
