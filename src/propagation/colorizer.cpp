@@ -273,7 +273,26 @@ struct Colorizer::Impl {
 
 Colorizer::Colorizer() : impl_(std::make_unique<Impl>()) {}
 
+namespace {
+
+/// Rejects option values outside their meaning (before any work is done).
+void check_options(const ColorizerOptions& o) {
+  auto bad = [](const std::string& field, const std::string& problem) { throw InputError(kWhere, "options." + field, problem); };
+  if (!(o.penalty_strength >= 0 && o.penalty_strength <= 1)) bad("penalty_strength", "must be in [0, 1]");
+  if (!(o.weight_options.global_scale > 0 && std::isfinite(o.weight_options.global_scale)))
+    bad("weight_options.global_scale", "must be positive and finite");
+  if (!(o.weight_options.min_weight >= 0 && o.weight_options.min_weight < 1)) bad("weight_options.min_weight", "must be in [0, 1)");
+  if (!(o.weight_options.sigma_floor >= 0 && std::isfinite(o.weight_options.sigma_floor)))
+    bad("weight_options.sigma_floor", "must be >= 0 and finite");
+  if (!(o.spin.bin_width_scale > 0 && std::isfinite(o.spin.bin_width_scale))) bad("spin.bin_width_scale", "must be positive and finite");
+  if (!(o.spin.support_angle_deg > 0 && o.spin.support_angle_deg <= 180)) bad("spin.support_angle_deg", "must be in (0, 180]");
+  if (o.solver.max_incremental_rows < 0) bad("solver.max_incremental_rows", "must be >= 0");
+}
+
+}  // namespace
+
 Colorizer::Colorizer(const Mesh& mesh, const ColorizerOptions& options) : impl_(std::make_unique<Impl>()) {
+  check_options(options);
   Impl& s = *impl_;
   s.mesh = mesh;
   s.options = options;
@@ -465,6 +484,7 @@ void Colorizer::save_preprocessed(std::ostream& out) const {
 }
 
 Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const ColorizerOptions& options) {
+  check_options(options);
   char magic[sizeof kMagic];
   in.read(magic, sizeof magic);
   if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0)

@@ -268,3 +268,16 @@ TEST(Colorizer, SavedPreprocessedStateGivesTheSameColors) {
   std::stringstream s4(blob);
   EXPECT_THROW(Colorizer::load_preprocessed(m, s4, spin2), InputError);
 }
+
+TEST(Colorizer, RejectsMeaninglessOptions) {
+  Mesh m = test::icosphere(1);
+  ColorizerOptions o;
+  o.penalty_strength = 1.5;
+  EXPECT_THROW(Colorizer(m, o), InputError);
+  o = ColorizerOptions{};
+  o.weight_options.global_scale = 0;
+  EXPECT_THROW(Colorizer(m, o), InputError);
+  o = ColorizerOptions{};
+  o.spin.bin_width_scale = -1;
+  EXPECT_THROW(Colorizer(m, o), InputError);
+}
