@@ -97,7 +97,10 @@ struct Colorizer::Impl {
   /// Eq. 8 similarities and the weights of the full method.
   void compute_full_weights() {
     std::vector<double> shat(similarity.size());
-    for (size_t e = 0; e < shat.size(); ++e) shat[e] = similarity[e] * (1.0 - options.penalty_strength * penalty[e]);
+    for (size_t e = 0; e < shat.size(); ++e) {
+      const double p = options.penalty_power == 1.0 ? penalty[e] : std::pow(penalty[e], options.penalty_power);
+      shat[e] = similarity[e] * (1.0 - options.penalty_strength * p);
+    }
     full_weights = propagation_weights(topo, shat, weight_options(),
                                        options.scale_from_unpenalized ? similarity : std::vector<double>{}, geometric);
   }
@@ -287,6 +290,9 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.spin.bin_width_scale > 0 && std::isfinite(o.spin.bin_width_scale))) bad("spin.bin_width_scale", "must be positive and finite");
   if (!(o.spin.support_angle_deg > 0 && o.spin.support_angle_deg <= 180)) bad("spin.support_angle_deg", "must be in (0, 180]");
   if (o.solver.max_incremental_rows < 0) bad("solver.max_incremental_rows", "must be >= 0");
+  if (!(o.penalty_power > 0 && std::isfinite(o.penalty_power))) bad("penalty_power", "must be positive and finite");
+  if (!(o.weight_options.global_power > 0 && std::isfinite(o.weight_options.global_power)))
+    bad("weight_options.global_power", "must be positive and finite");
 }
 
 }  // namespace

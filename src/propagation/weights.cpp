@@ -63,7 +63,7 @@ std::vector<double> literal_weights(const Topology& topo, const std::vector<doub
 }
 
 std::vector<double> global_weights(const std::vector<double>& s, const std::vector<double>& scale_s, double scale,
-                                   double min_weight) {
+                                   double min_weight, double power) {
   const std::vector<double>& ref = scale_s.empty() ? s : scale_s;
   std::vector<double> x(ref.size());
   for (size_t e = 0; e < ref.size(); ++e) x[e] = std::max(0.0, 1.0 - ref[e]);
@@ -79,7 +79,7 @@ std::vector<double> global_weights(const std::vector<double>& s, const std::vect
   const double c = scale * m;
   for (size_t e = 0; e < s.size(); ++e) {
     const double t = std::max(0.0, 1.0 - s[e]) / c;
-    w[e] = std::max(std::exp(-t * t), min_weight);
+    w[e] = std::max(std::exp(-(power == 2.0 ? t * t : std::pow(t, power))), min_weight);
   }
   return w;
 }
@@ -98,7 +98,7 @@ PropagationWeights propagation_weights(const Topology& topo, const std::vector<d
     return out;
   }
   out.symmetric = true;
-  out.edge = global_weights(s, scale_s, options.global_scale, options.min_weight);
+  out.edge = global_weights(s, scale_s, options.global_scale, options.min_weight, options.global_power);
   if (!geometric.empty()) {
     // Normalize the geometric factor to median 1 and keep it positive, so the similarity
     // term keeps its meaning and the graph stays connected.

@@ -43,6 +43,8 @@ struct ColorizerOptions {
   bool scale_from_unpenalized = false;
   /// Full: ŝ = s (1 − penalty_strength · P); 1 is Eq. 8.
   double penalty_strength = 1.0;
+  /// Full: P ← P^penalty_power before Eq. 8 (1 is Eq. 7; < 1 strengthens small angles).
+  double penalty_power = 1.0;
   ValleyOptions valleys;            ///< Sec. 4.2 valley faces
   /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; geometry's default 1e-8): where the
   /// harmonic field's vectors cancel (|F| before normalization < 0.3) its direction is noise and

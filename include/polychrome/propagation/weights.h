@@ -23,6 +23,7 @@ enum class GeometricWeight {
 struct WeightOptions {
   WeightMode mode = WeightMode::Global;
   double global_scale = 3.0;     ///< Global: c = global_scale × median(1 − s) (notes §9: 3)
+  double global_power = 2.0;     ///< Global: w = exp(−((1 − s)/c)^power); 2 is the Gaussian of notes §9
   double min_weight = 1e-12;     ///< Global: weights are floored here (keeps the mesh connected)
   double sigma_floor = 0.0;      ///< Literal: σ_i ← max(σ_i, sigma_floor); 0 = the paper
   /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan
@@ -52,7 +53,7 @@ std::vector<double> literal_weights(const Topology& topo, const std::vector<doub
 /// (most edges have s = 1: flat CAD faces), c comes from the median of the positive 1 − s; when
 /// every s = 1, all weights are 1. Floored at min_weight. #E entries.
 std::vector<double> global_weights(const std::vector<double>& similarity, const std::vector<double>& scale_similarity,
-                                   double scale, double min_weight);
+                                   double scale, double min_weight, double power = 2.0);
 
 /// The weights for `mode`: similarity is s (Eq. 2) or ŝ (Eq. 8), #E; geometric (#E, optional)
 /// multiplies symmetric weights after normalization to median 1 (pass {} for none).
