@@ -23,9 +23,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <deque>
 #include <string>
+
+#include <sys/mman.h>
 
 #include <Eigen/Dense>
 #include <tbb/blocked_range.h>
@@ -223,8 +226,8 @@ struct LabelPropagator::Impl {
   bool cholmod_started = false;
   cholmod_sparse* A = nullptr;         // n×n upper triangle, fixed pattern
   std::vector<int> entry_edge;         // per entry of A: the edge id, −1 on the diagonal
-  cholmod_factor* symbolic = nullptr;  // the analysis, never factorized
-  cholmod_factor* factor = nullptr;    // numeric factor of the base A(base_identity)
+  cholmod_factor* factor = nullptr;    // the analysis, then the numeric factor of the base A(base_identity)
+  bool factor_numeric = false;         // factor holds the factorization of the base
   std::vector<int> iperm;              // vertex → position in the factor's ordering
   Supernodes supernodes;
   // The base: what `factor` was computed for, and its solution.
@@ -236,7 +239,6 @@ struct LabelPropagator::Impl {
   ~Impl() {
     if (cholmod_started) {
       if (factor) cholmod_free_factor(&factor, &cc);
-      if (symbolic) cholmod_free_factor(&symbolic, &cc);
       if (A) cholmod_free_sparse(&A, &cc);
       cholmod_finish(&cc);
     }
@@ -247,10 +249,12 @@ struct LabelPropagator::Impl {
       throw SolverError(std::string(kWhere) + ": " + what + " failed (CHOLMOD status " + std::to_string(cc.status) + ")");
   }
 
-  void drop_factor() {
-    if (cholmod_started && factor) cholmod_free_factor(&factor, &cc);
+  /// Forgets the base solution; the factor's memory is kept for the next factorization.
+  void invalidate_base() {
+    factor_numeric = false;
     base_x.clear();
     base_ids.clear();
+    base_label.clear();
   }
 
   /// Degrees and components for symmetric weights.
@@ -324,14 +328,29 @@ struct LabelPropagator::Impl {
     Ap[n] = static_cast<int>(p);
     std::fill(static_cast<double*>(A->x), static_cast<double*>(A->x) + nnz, 1.0);  // values unused by the analysis
     auto t0 = std::chrono::steady_clock::now();
-    symbolic = options.ordering == FillOrdering::Given
-                   ? cholmod_analyze_p(A, const_cast<int*>(options.permutation.data()), nullptr, 0, &cc)
-                   : cholmod_analyze(A, &cc);
+    factor = options.ordering == FillOrdering::Given
+                 ? cholmod_analyze_p(A, const_cast<int*>(options.permutation.data()), nullptr, 0, &cc)
+                 : cholmod_analyze(A, &cc);
     check_cholmod("the symbolic analysis");
-    analyze_seconds = seconds_since(t0);
     iperm.resize(n);
-    const int* perm = static_cast<const int*>(symbolic->Perm);
+    const int* perm = static_cast<const int*>(factor->Perm);
     for (int k = 0; k < n; ++k) iperm[perm[k]] = k;
+    // Allocate the numeric factor now and touch its pages (~140 MB at 200K vertices): a first
+    // touch during the factorization measured as slow as the factorization itself on this VM.
+    // Transparent huge pages halve that cost; every refactorization then reuses the memory.
+    cholmod_change_factor(CHOLMOD_REAL, /*to_ll*/ true, /*to_super*/ true, /*to_packed*/ true, /*to_monotonic*/ true,
+                          factor, &cc);
+    check_cholmod("allocating the factor");
+    if (factor->x && factor->xsize > 0) {
+      const size_t bytes = factor->xsize * sizeof(double);
+#ifdef MADV_HUGEPAGE
+      const uintptr_t a = reinterpret_cast<uintptr_t>(factor->x), e = a + bytes, page = 4096;
+      const uintptr_t a2 = (a + page - 1) & ~(page - 1);
+      if (e > a2) madvise(reinterpret_cast<void*>(a2), (e - a2) & ~(page - 1), MADV_HUGEPAGE);
+#endif
+      std::memset(factor->x, 0, bytes);
+    }
+    analyze_seconds = seconds_since(t0);
   }
 
   /// Values of the full-size matrix whose `identity` rows are identity rows and whose other
@@ -349,10 +368,8 @@ struct LabelPropagator::Impl {
   }
 
   void refactorize(const std::vector<char>& identity) {
-    drop_factor();
+    invalidate_base();
     fill_values(identity);
-    factor = cholmod_copy_factor(symbolic, &cc);
-    check_cholmod("copying the analysis");
     cholmod_factorize(A, factor, &cc);
     check_cholmod("the Cholesky factorization");
     if (cc.status == CHOLMOD_NOT_POSDEF)
@@ -362,6 +379,7 @@ struct LabelPropagator::Impl {
       throw SolverError(std::string(kWhere) + ": expected a supernodal LL' factorization");
     supernodes.build(factor);
     base_identity = identity;
+    factor_numeric = true;
   }
 
   /// X (#V × K, row-major) = A(base)⁻¹ B for the constraints col_of (target column per vertex).
@@ -555,7 +573,7 @@ struct LabelPropagator::Impl {
     auto t0 = std::chrono::steady_clock::now();
     std::vector<double> X;
     bool done = false;
-    if (factor && options.incremental && !base_label.empty()) {
+    if (factor_numeric && options.incremental && !base_label.empty()) {
       done = solve_from_base(col_of, ids, identity, &X, &out.changed_rows);
       out.incremental = done;
     }
@@ -732,10 +750,9 @@ void LabelPropagator::set_weights(PropagationWeights weights) {
       throw InputError(kWhere, "weight " + std::to_string(e), "must be finite and >= 0, got " + std::to_string(w[e]));
   s.weights = std::move(weights);
   s.cache.clear();
-  s.drop_factor();
-  s.base_label.clear();
+  s.invalidate_base();
   if (s.weights.symmetric && s.n > 0) {
-    if (!s.symbolic) s.analyze();
+    if (!s.factor) s.analyze();
     s.prepare_symmetric();
   }
 }
@@ -749,8 +766,8 @@ double LabelPropagator::analyze_seconds() const { return impl_->analyze_seconds;
 
 std::vector<int> LabelPropagator::ordering() const {
   const Impl& s = *impl_;
-  if (!s.symbolic) return {};
-  const int* perm = static_cast<const int*>(s.symbolic->Perm);
+  if (!s.factor) return {};
+  const int* perm = static_cast<const int*>(s.factor->Perm);
   return std::vector<int>(perm, perm + s.n);
 }
 
