@@ -52,16 +52,6 @@ void smooth_and_downsample(const double* in, int n, double* out) {
                        sm[(2 * r + 1) * n + 2 * c + 1];
 }
 
-/// Fills all layers of the pyramid of d (64 values) into p (85 values).
-void pyramid(const double* d, double* p) {
-  for (int k = 0; k < W * W; ++k) p[k] = d[k];
-  int offset = 0;
-  for (int n = W; n > 1; n /= 2) {
-    smooth_and_downsample(p + offset, n, p + offset + n * n);
-    offset += n * n;
-  }
-}
-
 }  // namespace
 
 double diffusion_distance(const SpinImage& a, const SpinImage& b) {
@@ -77,10 +67,51 @@ double diffusion_distance(const SpinImage& a, const SpinImage& b) {
   return D;
 }
 
+/// One diffusion step as a matrix: smoothing (truncated, renormalized kernel) then 2×2 block sums
+/// are separable, layer_{l+1} = S X Sᵀ with S = (pair sums) · (smoothing), (n/2) × n.
+template <int N>
+struct Step {
+  double S[N / 2][N] = {};
+  Step() {
+    double K[N][N] = {};
+    for (int r = 0; r < N; ++r) {
+      double w = 0;
+      for (int d = -1; d <= 1; ++d)
+        if (r + d >= 0 && r + d < N) w += d == 0 ? kKernel.centre : kKernel.side;
+      for (int d = -1; d <= 1; ++d)
+        if (r + d >= 0 && r + d < N) K[r][r + d] = (d == 0 ? kKernel.centre : kKernel.side) / w;
+    }
+    for (int i = 0; i < N / 2; ++i)
+      for (int c = 0; c < N; ++c) S[i][c] = K[2 * i][c] + K[2 * i + 1][c];
+  }
+  /// out (N/2 × N/2) = S X Sᵀ for X (N × N), both row-major.
+  void apply(const double* X, double* out) const {
+    double T[N][N / 2];  // X Sᵀ
+    for (int r = 0; r < N; ++r)
+      for (int j = 0; j < N / 2; ++j) {
+        double acc = 0;
+        for (int c = 0; c < N; ++c) acc += X[r * N + c] * S[j][c];
+        T[r][j] = acc;
+      }
+    for (int i = 0; i < N / 2; ++i)
+      for (int j = 0; j < N / 2; ++j) {
+        double acc = 0;
+        for (int r = 0; r < N; ++r) acc += S[i][r] * T[r][j];
+        out[i * (N / 2) + j] = acc;
+      }
+  }
+};
+const Step<8> kStep8;
+const Step<4> kStep4;
+const Step<2> kStep2;
+
 DiffusionPyramid diffusion_pyramid(const SpinImage& h) {
-  double d[W * W], p[kPyramidSize];
-  for (int k = 0; k < W * W; ++k) d[k] = h[k];
-  pyramid(d, p);
+  // The same layers as diffusion_distance(), computed with the step matrices (≈250 multiply-adds).
+  double p[kPyramidSize];
+  for (int k = 0; k < W * W; ++k) p[k] = h[k];
+  kStep8.apply(p, p + 64);
+  kStep4.apply(p + 64, p + 80);
+  kStep2.apply(p + 80, p + 84);
   DiffusionPyramid out;
   for (int k = 0; k < kPyramidSize; ++k) out[k] = static_cast<float>(p[k]);
   return out;
