@@ -19,6 +19,7 @@
 
 #include "polychrome/descriptors/diffusion_distance.h"
 #include "polychrome/descriptors/edge_similarity.h"
+#include "polychrome/cache.h"
 #include "polychrome/error.h"
 #include "polychrome/geometry/cotan_laplacian.h"
 #include "polychrome/geometry/curvature.h"
@@ -438,14 +439,6 @@ uint64_t mix_double(uint64_t h, double d) {
   return mix(h, b);
 }
 
-uint64_t content_hash(const Mesh& m) {
-  uint64_t h = 1469598103934665603ull;
-  for (const Vec3& p : m.positions)
-    for (int k = 0; k < 3; ++k) h = mix_double(h, p[k]);
-  for (const Tri& t : m.triangles)
-    for (int k = 0; k < 3; ++k) h = mix(h, uint64_t(uint32_t(t[k])));
-  return h;
-}
 
 /// The descriptor options that change the saved similarities. Valley and field options are not
 /// checked here: a cache must key its entries by the options too (cache.h).
@@ -463,7 +456,7 @@ void Colorizer::save_preprocessed(std::ostream& out) const {
   const Impl& s = *impl_;
   out.write(kMagic, sizeof kMagic);
   put<uint32_t>(out, kVersion);
-  put<uint64_t>(out, content_hash(s.mesh));
+  put<uint64_t>(out, mesh_content_hash(s.mesh));
   put<uint64_t>(out, s.mesh.positions.size());
   put<uint64_t>(out, s.topo.edges.size());
   put<uint64_t>(out, s.mesh.triangles.size());
@@ -503,7 +496,7 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   s.options = options;
   s.topo = build_topology(s.mesh);
   const uint64_t nv = s.mesh.positions.size(), ne = s.topo.edges.size(), nt = s.mesh.triangles.size();
-  if (get<uint64_t>(in) != content_hash(s.mesh))
+  if (get<uint64_t>(in) != mesh_content_hash(s.mesh))
     throw InputError(kWhere, "preprocessed state", "computed for another mesh (content hash differs)");
   if (get<uint64_t>(in) != nv || get<uint64_t>(in) != ne || get<uint64_t>(in) != nt)
     throw InputError(kWhere, "preprocessed state", "sizes do not match the mesh");
