@@ -23,7 +23,9 @@ enum class GeometricWeight {
 struct WeightOptions {
   WeightMode mode = WeightMode::Global;
   double global_scale = 3.0;     ///< Global: c = global_scale × median(1 − s) (notes §9: 3)
-  double global_power = 2.0;     ///< Global: w = exp(−((1 − s)/c)^power); 2 is the Gaussian of notes §9
+  /// Global: w = exp(−((1 − s)/c)^power). 2 is the Gaussian of notes §9; 1.5 (heavier tails)
+  /// measured best on the PSB dev set (full 0.916 → 0.919, basic 0.899 → 0.908).
+  double global_power = 1.5;
   double min_weight = 1e-12;     ///< Global: weights are floored here (keeps the mesh connected)
   double sigma_floor = 0.0;      ///< Literal: σ_i ← max(σ_i, sigma_floor); 0 = the paper
   /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan
