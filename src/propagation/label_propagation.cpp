@@ -112,8 +112,10 @@ struct PathSolve {
   std::vector<double> z;
   int m = 0;
 
-  /// False (nothing computed) when Z would need more than max_values doubles.
-  bool run(const Supernodes& L, const std::vector<std::vector<std::pair<int, double>>>& columns, size_t max_values) {
+  /// False (nothing computed) when Z would need more than max_values doubles or the solve
+  /// would cost more than max_flops (the caller refactorizes instead).
+  bool run(const Supernodes& L, const std::vector<std::vector<std::pair<int, double>>>& columns, size_t max_values,
+           double max_flops) {
     m = static_cast<int>(columns.size());
     offset.assign(L.nsuper, -1);
     visited.clear();
@@ -122,8 +124,15 @@ struct PathSolve {
         for (int k = L.of_column[row]; k >= 0 && offset[k] == -1; k = L.parent[k]) offset[k] = -2, visited.push_back(k);
     std::sort(visited.begin(), visited.end());
     size_t total = 0;
-    for (int k : visited) offset[k] = static_cast<int>(total), total += size_t(L.super[k + 1] - L.super[k]) * m;
-    if (total > max_values) return false;
+    double flops = 0;
+    for (int k : visited) {
+      const size_t nscol = L.super[k + 1] - L.super[k];
+      offset[k] = static_cast<int>(total), total += nscol * m;
+      flops += 2.0 * double(L.pi[k + 1] - L.pi[k]) * double(nscol) * m;  // the triangular solve and the update
+    }
+    const double rows = double(total) / std::max(m, 1);
+    flops += 2.0 * rows * double(m) * m;  // the inner products Zᵀ Z
+    if (total > max_values || flops > max_flops) return false;
     z.assign(total, 0.0);
     for (int c = 0; c < m; ++c)
       for (const auto& [row, v] : columns[c]) {
@@ -228,6 +237,7 @@ struct LabelPropagator::Impl {
   std::vector<int> entry_edge;         // per entry of A: the edge id, −1 on the diagonal
   cholmod_factor* factor = nullptr;    // the analysis, then the numeric factor of the base A(base_identity)
   bool factor_numeric = false;         // factor holds the factorization of the base
+  double factor_flops = 0;             // flops of one numeric factorization (from the analysis)
   std::vector<int> iperm;              // vertex → position in the factor's ordering
   Supernodes supernodes;
   // The base: what `factor` was computed for, and its solution.
@@ -332,6 +342,7 @@ struct LabelPropagator::Impl {
                  ? cholmod_analyze_p(A, const_cast<int*>(options.permutation.data()), nullptr, 0, &cc)
                  : cholmod_analyze(A, &cc);
     check_cholmod("the symbolic analysis");
+    factor_flops = cc.fl > 0 ? cc.fl : 1e300;
     iperm.resize(n);
     const int* perm = static_cast<const int*>(factor->Perm);
     for (int k = 0; k < n; ++k) iperm[perm[k]] = k;
@@ -477,7 +488,11 @@ struct LabelPropagator::Impl {
     for (int j : N) cols.push_back({{iperm[j], 1.0}});
     for (auto& c : dy) cols.push_back(std::move(c));
     PathSolve ps;
-    if (!ps.run(supernodes, cols, size_t(16) << 20)) return false;  // Z over 128 MB: refactorize instead
+    // Refactorize instead when Z would take over 128 MB or the update would cost more than
+    // max_incremental_cost factorizations' flops (measured break-even ≈ 4-5 at 200K vertices:
+    // time ≈ 0.08 s + 0.11 s × ratio against 0.6 s for a refactorization); tiny updates always pass.
+    const double max_flops = std::max(options.max_incremental_cost * factor_flops, 5e7);
+    if (!ps.run(supernodes, cols, size_t(16) << 20, max_flops)) return false;
     std::vector<int> rows;
     Eigen::MatrixXd Z;
     ps.gather(supernodes, &rows, &Z);

@@ -41,6 +41,8 @@ struct PropagationOptions {
   /// at most this many vertices differ from its constraints (added, removed or relabeled);
   /// beyond it the matrix is refactorized.
   int max_incremental_rows = 600;
+  /// ... and while its estimated flops stay below this many numeric factorizations' flops.
+  double max_incremental_cost = 3.0;
   bool incremental = true;  ///< false: every solve refactorizes
   /// An incremental solve is accepted when every free row's residual, relative to the row's
   /// Σ_j w_ij, is below this; else the matrix is refactorized.
