@@ -45,7 +45,13 @@ struct ColorizerOptions {
   double penalty_strength = 1.0;
   /// Full: P ← P^penalty_power before Eq. 8 (1 is Eq. 7; < 1 strengthens small angles).
   double penalty_power = 1.0;
-  ValleyOptions valleys;            ///< Sec. 4.2 valley faces
+  /// Sec. 4.2 valley faces. threshold = 0.15 (rtsc's 0.1 is geometry's default): on the PSB dev
+  /// set 0.15–0.2 measured 0.920 against 0.919 at 0.1 (fewer weak valleys cutting regions apart).
+  ValleyOptions valleys = [] {
+    ValleyOptions v;
+    v.threshold = 0.15;
+    return v;
+  }();
   /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; geometry's default 1e-8): where the
   /// harmonic field's vectors cancel (|F| before normalization < 0.3) its direction is noise and
   /// would put penalties, i.e. barriers, across regions far from any valley; there F = 0, P = 0.
