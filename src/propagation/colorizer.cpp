@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -113,7 +114,11 @@ struct Colorizer::Impl {
     for (int t : feature_triangles) valleys[t] = 1;
     auto t0 = std::chrono::steady_clock::now();
     progress("field", 0);
-    if (!field_solver) field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field);
+    if (!field_solver) {
+      // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
+      field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field,
+                                                              propagator ? propagator->ordering() : std::vector<int>{});
+    }
     field = field_solver->solve(valleys).field;
     // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
     if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
@@ -122,8 +127,9 @@ struct Colorizer::Impl {
     timings.field = seconds_since(t0);
   }
 
-  /// Curvature derivatives, valleys, field, penalties: everything Sec. 4 adds.
-  void compute_full() {
+  /// Curvature derivatives, valleys, field, penalties: everything Sec. 4 adds. before_field runs
+  /// between the valleys and the field (preprocess() waits there for the ordering).
+  void compute_full(const std::function<void()>& before_field = {}) {
     auto t0 = std::chrono::steady_clock::now();
     if (curvature.dcurv.size() != mesh.positions.size()) {
       progress("curvature", 0);
@@ -136,6 +142,7 @@ struct Colorizer::Impl {
                                        : std::vector<char>(mesh.num_triangles(), 0);
     progress("valleys", 1);
     timings.valleys = seconds_since(t0);
+    if (before_field) before_field();
     compute_field_and_penalties();
     t0 = std::chrono::steady_clock::now();
     compute_full_weights();
@@ -157,7 +164,8 @@ struct Colorizer::Impl {
     const int nv = mesh.num_vertices();
     const bool full = options.method == Method::Full;
     // The symbolic analysis of the propagation system (METIS, single-threaded, ~1 s at 200K
-    // vertices) needs only the mesh's edges: run it beside the stages below.
+    // vertices) needs only the mesh's edges: run it beside the stages below, and the field's
+    // analysis after it.
     std::unique_ptr<LabelPropagator> analyzed;
     std::exception_ptr analysis_error;
     std::thread analysis;
@@ -173,6 +181,8 @@ struct Colorizer::Impl {
           PropagationWeights uniform;
           uniform.edge.assign(topo.edges.size(), 1.0);
           analyzed = std::make_unique<LabelPropagator>(topo, nv, std::move(uniform), options.solver);
+          // The field's system (Sec. 4.2) has the same pattern: analyzed with the same order, here.
+          if (full) field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field, analyzed->ordering());
         } catch (...) {
           analysis_error = std::current_exception();
         }
@@ -216,7 +226,12 @@ struct Colorizer::Impl {
     field.assign(nv, Vec3::Zero());
     valleys.assign(mesh.num_triangles(), 0);
     timings.weights = seconds_since(t0);
-    if (full) compute_full();
+    // The field (Sec. 4.2) is analyzed in that thread: it waits for it.
+    if (full)
+      compute_full([&] {
+        if (analysis.joinable()) analysis.join();
+        if (analysis_error) std::rethrow_exception(analysis_error);
+      });
     t0 = std::chrono::steady_clock::now();
     progress("weights", 0);
     if (analysis.joinable()) analysis.join();

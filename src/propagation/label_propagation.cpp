@@ -28,7 +28,6 @@
 #include <deque>
 #include <string>
 
-#include <sys/mman.h>
 
 #include <Eigen/Dense>
 #include <tbb/blocked_range.h>
@@ -37,6 +36,7 @@
 #include <suitesparse/cholmod.h>
 #include <suitesparse/umfpack.h>
 
+#include "../core/cholmod_memory.h"
 #include "polychrome/error.h"
 
 namespace polychrome {
@@ -346,21 +346,10 @@ struct LabelPropagator::Impl {
     iperm.resize(n);
     const int* perm = static_cast<const int*>(factor->Perm);
     for (int k = 0; k < n; ++k) iperm[perm[k]] = k;
-    // Allocate the numeric factor now and touch its pages (~140 MB at 200K vertices): a first
-    // touch during the factorization measured as slow as the factorization itself on this VM.
-    // Transparent huge pages halve that cost; every refactorization then reuses the memory.
-    cholmod_change_factor(CHOLMOD_REAL, /*to_ll*/ true, /*to_super*/ true, /*to_packed*/ true, /*to_monotonic*/ true,
-                          factor, &cc);
+    // The numeric factor's memory, allocated and touched now (see core/cholmod_memory.h); ~140 MB
+    // at 200K vertices, reused by every refactorization.
+    detail::allocate_supernodal_factor(factor, cc);
     check_cholmod("allocating the factor");
-    if (factor->x && factor->xsize > 0) {
-      const size_t bytes = factor->xsize * sizeof(double);
-#ifdef MADV_HUGEPAGE
-      const uintptr_t a = reinterpret_cast<uintptr_t>(factor->x), e = a + bytes, page = 4096;
-      const uintptr_t a2 = (a + page - 1) & ~(page - 1);
-      if (e > a2) madvise(reinterpret_cast<void*>(a2), (e - a2) & ~(page - 1), MADV_HUGEPAGE);
-#endif
-      std::memset(factor->x, 0, bytes);
-    }
     analyze_seconds = seconds_since(t0);
   }
 

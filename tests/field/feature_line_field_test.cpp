@@ -1,6 +1,7 @@
 #include "polychrome/field/feature_line_field.h"
 
 #include <cmath>
+#include <numeric>
 
 #include <Eigen/Geometry>
 
@@ -141,6 +142,33 @@ TEST(FeatureLineField, SolverReuseMatchesOneShot) {
     ASSERT_EQ(a.boundary, b.boundary);
     for (int i = 0; i < g.mesh.num_vertices(); ++i) EXPECT_NEAR((a.field[i] - b.field[i]).norm(), 0.0, 1e-9);
   }
+}
+
+TEST(FeatureLineField, GivenOrderingGivesTheSameField) {
+  // A fill-reducing order only renumbers the unknowns: reversed and shuffled orders must give the
+  // field of CHOLMOD's own ordering, on valleys with black vertices and several fixed sets.
+  auto g = test::grooved_plate(40);
+  Topology t = build_topology(g.mesh);
+  const int nv = g.mesh.num_vertices();
+  std::vector<int> reversed(nv), shuffled(nv);
+  for (int i = 0; i < nv; ++i) reversed[i] = nv - 1 - i, shuffled[i] = static_cast<int>((7919LL * i) % nv);
+  ASSERT_EQ(std::gcd(7919, nv), 1);
+  FeatureLineFieldSolver plain(g.mesh, t), rev(g.mesh, t, {}, reversed), shuf(g.mesh, t, {}, shuffled);
+  for (auto [lo, hi] : {std::pair{0.2, 0.25}, std::pair{0.45, 0.6}}) {
+    auto v = band(g.mesh, lo, hi);
+    FeatureLineField a = plain.solve(v), b = rev.solve(v), c = shuf.solve(v);
+    ASSERT_GT(a.fixed_vertices, 0);
+    EXPECT_EQ(a.boundary, b.boundary);
+    EXPECT_EQ(a.boundary, c.boundary);
+    for (int i = 0; i < nv; ++i) {
+      EXPECT_NEAR((a.field[i] - b.field[i]).norm(), 0.0, 1e-9);
+      EXPECT_NEAR((a.field[i] - c.field[i]).norm(), 0.0, 1e-9);
+    }
+  }
+  std::vector<int> bad = reversed;
+  bad[0] = bad[1];
+  EXPECT_THROW(FeatureLineFieldSolver(g.mesh, t, {}, bad), InputError);
+  EXPECT_THROW(FeatureLineFieldSolver(g.mesh, t, {}, std::vector<int>(nv - 1, 0)), InputError);
 }
 
 TEST(FeatureLineField, HarmonicAwayFromTheValleys) {

@@ -40,9 +40,15 @@ FeatureLineField feature_line_field(const Mesh& mesh, const Topology& topo, cons
 /// pattern of the full Laplacian: fixed rows become identity rows), so each solve() costs one
 /// numeric factorization and three triangular solves. Keeps references to mesh and topo: they
 /// must outlive the solver.
+///
+/// ordering: an optional fill-reducing order of the vertices (#V, a permutation; e.g.
+/// LabelPropagator::ordering(), whose system has the same pattern): it replaces CHOLMOD's own
+/// ordering step (AMD and METIS), the most expensive part of the field at a million faces.
+/// Throws InputError when it is not a permutation of 0..#V−1.
 class FeatureLineFieldSolver {
  public:
-  FeatureLineFieldSolver(const Mesh& mesh, const Topology& topo, const FieldOptions& options = {});
+  FeatureLineFieldSolver(const Mesh& mesh, const Topology& topo, const FieldOptions& options = {},
+                         std::vector<int> ordering = {});
   ~FeatureLineFieldSolver();
   FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept;
   FeatureLineFieldSolver& operator=(FeatureLineFieldSolver&&) noexcept;
