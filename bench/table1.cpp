@@ -109,7 +109,7 @@ double max_color_diff(const Coloring& a, const Coloring& b) {
 struct Row {
   int faces = 0, vertices = 0;
   PreprocessTimings t;
-  double preprocess = 0, solve = 0, add = 0, remove = 0, add_err = 0, remove_err = 0, peak_mib = 0;
+  double preprocess = 0, solve = 0, refactor = 0, add = 0, undo = 0, remove = 0, err = 0, peak_mib = 0;
 };
 
 static_assert(std::is_trivially_copyable_v<Row>);
@@ -135,33 +135,38 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
   ColorizerOptions opt;
   opt.method = Method::Full;
   double t0 = now();
-  Colorizer c(mesh, opt);
+  Colorizer c(mesh, opt);  // preprocessing, the propagation system factorized at its end
   r.preprocess = now() - t0;
   r.t = c.timings();
   Scribbles all = make_strokes(c.mesh(), c.topology(), 11, 7);
-  Scribbles ten = all;
+  Scribbles ten = all, other = all;
   ten.strokes.pop_back();
+  other.strokes.erase(other.strokes.begin());  // strokes 2..11: the first one removed
   Constraints c10 = scribble_constraints(c.mesh(), c.topology(), c.locator(), ten);
   Constraints c11 = scribble_constraints(c.mesh(), c.topology(), c.locator(), all);
-  {
-    Colorizer fresh(mesh, opt);  // from-scratch solve on a session that never solved
-    t0 = now();
-    Coloring base = fresh.solve(c10);
-    r.solve = now() - t0;
-  }
-  Coloring s10 = c.solve(c10);  // warm the session
+  Constraints c10b = scribble_constraints(c.mesh(), c.topology(), c.locator(), other);
+  t0 = now();
+  Coloring s10 = c.solve(c10);  // the first solve of the session: 10 strokes
+  r.solve = now() - t0;
+  c.rebase();  // while the user draws the next stroke: refactorize at these 10 (as the server does)
   t0 = now();
   Coloring s11 = c.solve(c11);  // one more stroke
   r.add = now() - t0;
   t0 = now();
-  Coloring back = c.solve(c10);  // remove it again
+  c.solve(c10);  // undo it (a cached result)
+  r.undo = now() - t0;
+  c.solve(c11);
+  t0 = now();
+  Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
   r.remove = now() - t0;
-  // Equality with from-scratch solves.
-  {
-    Colorizer ref(mesh, opt);
-    r.add_err = max_color_diff(s11, ref.solve(c11));
-  }
-  r.remove_err = max_color_diff(back, s10);
+  // From-scratch references: every solve a numeric factorization.
+  opt.prefactor = false;
+  opt.solver.incremental = false;
+  Colorizer ref(mesh, opt);
+  t0 = now();
+  Coloring f10 = ref.solve(c10);
+  r.refactor = now() - t0;
+  r.err = std::max({max_color_diff(s10, f10), max_color_diff(s11, ref.solve(c11)), max_color_diff(s10b, ref.solve(c10b))});
   return r;
 }
 
@@ -192,11 +197,12 @@ int main(int argc, char** argv) {
       {"fandisk-x4", "fandisk.obj", 1, 51784},     {"nefertiti", "nefertiti.obj", 0, 99938},
       {"cheburashka-x16", "cheburashka.obj", 2, 212992}, {"igea", "igea.ply", 0, 268000},
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008}};
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s | %7s %6s | %7s %7s %7s %8s | %8s | %6s %6s\n", "mesh",
-              "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "prep s", "solve", "add ms",
-              "rm ms", "add err", "rm err", "peak MiB", "paper", "paper");
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s | %7s %6s | %7s %7s %7s %8s | %8s | %6s %6s\n", "", "", "",
-              "s", "s", "s", "s", "s", "s", "", "s", "", "", "(1/255)", "(1/255)", "", "prep", "online");
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "solve",
+              "refac", "add", "undo", "rm", "max err", "peak", "paper", "paper", "paper");
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "s", "s", "ms", "ms", "ms", "(1/255)", "MiB", "prep",
+              "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces) continue;
     if (!only.empty() && only != k.name) continue;
@@ -229,13 +235,20 @@ int main(int argc, char** argv) {
     }
     r.peak_mib = ru.ru_maxrss / 1024.0;
     std::printf(
-        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %7.2f %6.3f | %7.1f %7.1f %7.2f %8.2f | %8.0f | %6s "
-        "%6s\n",
+        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f | %6.3f %6.3f | %6.1f %6.1f %6.1f | %7.2f | "
+        "%8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
-        r.t.weights, r.preprocess, r.solve, 1000 * r.add, 1000 * r.remove, 255 * r.add_err, 255 * r.remove_err,
-        r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(), paper_ratio(r.faces, r.solve, false).c_str());
+        r.t.weights, r.t.factor, r.preprocess, r.solve, r.refactor, 1000 * r.add, 1000 * r.undo, 1000 * r.remove,
+        255 * r.err, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     std::fflush(stdout);
   }
-  std::printf("\npaper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop); ratio = paper time / ours.\n");
+  std::printf(
+      "\nsolve: the first solve after preprocessing (10 strokes; an update of the factorization done at the end of\n"
+      "preprocessing, column factor); refac: the same solve with a new numeric factorization; add: one more stroke;\n"
+      "undo: remove it again (a cached result); rm: remove another stroke (add and rm follow a rebase() at the\n"
+      "10 strokes, done in idle time as the server does); max err: largest color difference of solve, add and rm\n"
+      "from from-scratch solves. paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
+      "time / ours (its online time against our solve and add).\n");
   return 0;
 }

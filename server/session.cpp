@@ -108,6 +108,11 @@ struct Session::Impl {
   mutable std::mutex mutex;
   mutable std::condition_variable ready_cv;
   std::thread worker;
+  // Idle-time refactorization after a solve (Colorizer::rebase), so that the next stroke is a
+  // small update; it holds the lock while it runs (~0.45 s at 400K faces).
+  std::thread rebaser;
+  std::condition_variable rebase_cv;
+  bool rebase_wanted = false, stopping = false;
 
   SessionState state = SessionState::Preprocessing;
   std::string error;
@@ -171,6 +176,8 @@ struct Session::Impl {
       }
       colored = true;
       solve_error.clear();
+      rebase_wanted = true;
+      rebase_cv.notify_all();
     } catch (...) {
       if (ft_changed) {
         try {
@@ -243,12 +250,32 @@ Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
 }
 
 Session::~Session() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->stopping = true;
+  }
+  impl_->rebase_cv.notify_all();
+  if (impl_->rebaser.joinable()) impl_->rebaser.join();
   if (impl_->worker.joinable()) impl_->worker.join();
 }
 
 void Session::start() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (impl_->worker.joinable() || impl_->state != SessionState::Preprocessing) return;
+  impl_->rebaser = std::thread([this] {
+    Impl& im = *impl_;
+    std::unique_lock<std::mutex> lock(im.mutex);
+    while (true) {
+      im.rebase_cv.wait(lock, [&] { return im.stopping || im.rebase_wanted; });
+      if (im.stopping) return;
+      im.rebase_wanted = false;
+      try {
+        if (im.colorizer) im.colorizer->rebase();
+      } catch (const std::exception& e) {  // the next solve refactorizes instead
+        std::cerr << "polychrome serve: refactorization failed: " << e.what() << "\n";
+      }
+    }
+  });
   impl_->worker = std::thread([this] {
     try {
       preprocess();

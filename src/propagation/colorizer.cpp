@@ -159,6 +159,13 @@ struct Colorizer::Impl {
     active = m;
   }
 
+  void prefactor() {
+    if (!options.prefactor || !propagator) return;
+    progress("factorization", 0);
+    timings.factor = propagator->prefactor();
+    progress("factorization", 1);
+  }
+
   void preprocess() {
     const auto start = std::chrono::steady_clock::now();
     const int nv = mesh.num_vertices();
@@ -244,6 +251,7 @@ struct Colorizer::Impl {
     activate(options.method);
     progress("weights", 1);
     timings.weights += seconds_since(t0);
+    prefactor();
     timings.total = seconds_since(start);
   }
 
@@ -381,6 +389,11 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   Coloring out = s.coloring(constraints, s.last);
   out.solve_seconds = seconds_since(t0);
   return out;
+}
+
+double Colorizer::rebase() {
+  Impl& s = *impl_;
+  return s.propagator ? s.propagator->rebase() : 0.0;
 }
 
 Coloring Colorizer::colorize(const Scribbles& scribbles) {
@@ -555,6 +568,7 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   }
   s.activate(options.method);
   s.options.solver = options.solver;
+  s.prefactor();
   s.timings.total = seconds_since(start);
   return c;
 }

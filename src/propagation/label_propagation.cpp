@@ -261,6 +261,7 @@ struct LabelPropagator::Impl {
 
   /// Forgets the base solution; the factor's memory is kept for the next factorization.
   void invalidate_base() {
+    pending = {};
     factor_numeric = false;
     base_x.clear();
     base_ids.clear();
@@ -425,7 +426,11 @@ struct LabelPropagator::Impl {
     std::vector<int> S, R, Q;
     for (int v = 0; v < n; ++v) {
       const bool c1 = col_of[v] >= 0, c0 = base_label[v] >= 0;
-      if ((identity[v] && !c1) != (base_identity[v] && !c0)) return false;  // excluded components changed
+      const bool excluded = identity[v] && !c1, excluded_base = base_identity[v] && !c0;
+      // A component left out now (no scribble) is untouched: the system is block-diagonal over
+      // components, so its rows keep the base's constraints and are not part of the output.
+      if (excluded && !excluded_base) continue;
+      if (excluded != excluded_base) return false;  // a component excluded in the base is scribbled now
       if (c1 && !c0) S.push_back(v);
       else if (!c1 && c0) R.push_back(v);
       else if (c1 && c0 && ids[col_of[v]] != base_label[v]) Q.push_back(v);
@@ -558,6 +563,28 @@ struct LabelPropagator::Impl {
     return worst <= options.incremental_tolerance;
   }
 
+  /// The constraints of the last solve when it was an update (what rebase() factorizes).
+  struct Pending {
+    std::vector<int> col_of, ids;
+    std::vector<char> identity;
+  } pending;
+
+  /// Factorizes at these constraints and makes them the base; X = the solution. Returns the
+  /// factorization's seconds.
+  double factor_at(const std::vector<int>& col_of, const std::vector<int>& ids, const std::vector<char>& identity,
+                   std::vector<double>* X) {
+    const auto t0 = std::chrono::steady_clock::now();
+    refactorize(identity);
+    const double seconds = seconds_since(t0);
+    full_solve(col_of, static_cast<int>(ids.size()), X);
+    base_label.assign(n, -1);
+    for (int v = 0; v < n; ++v)
+      if (col_of[v] >= 0) base_label[v] = ids[col_of[v]];
+    base_ids = ids;
+    base_x = *X;
+    return seconds;
+  }
+
   LabelProbabilities solve_symmetric(const std::vector<int>& vertices, const std::vector<int>& labels,
                                      const std::vector<int>& ids) {
     const int K = static_cast<int>(ids.size());
@@ -581,16 +608,12 @@ struct LabelPropagator::Impl {
       done = solve_from_base(col_of, ids, identity, &X, &out.changed_rows);
       out.incremental = done;
     }
-    if (!done) {
-      refactorize(identity);
-      out.factor_seconds = seconds_since(t0);
+    if (done) {
+      pending = {col_of, ids, identity};  // rebase() can make it the base
+    } else {
+      pending = {};
+      out.factor_seconds = factor_at(col_of, ids, identity, &X);
       t0 = std::chrono::steady_clock::now();
-      full_solve(col_of, K, &X);
-      base_label.assign(n, -1);
-      for (int v = 0; v < n; ++v)
-        if (col_of[v] >= 0) base_label[v] = ids[col_of[v]];
-      base_ids = ids;
-      base_x = X;
       out.changed_rows = n;
     }
     out.solve_seconds = seconds_since(t0);
@@ -775,6 +798,36 @@ std::vector<int> LabelPropagator::ordering() const {
   return std::vector<int>(perm, perm + s.n);
 }
 
+double LabelPropagator::prefactor() {
+  Impl& s = *impl_;
+  if (!s.weights.symmetric || s.n == 0 || !s.options.incremental) return 0;
+  auto t0 = std::chrono::steady_clock::now();
+  // One anchor per component with an edge: an SPD base system whose only label is a sentinel id
+  // no caller uses, so that every later constraint set is an update of it (the anchor a removed
+  // row, the scribbles added rows). Isolated vertices stay excluded, as in every solve.
+  std::vector<char> anchored(s.num_components, 0);
+  std::vector<int> anchors;
+  for (int v = 0; v < s.n; ++v)
+    if (!anchored[s.component[v]] && s.ring_offset[v + 1] > s.ring_offset[v]) {
+      anchored[s.component[v]] = 1;
+      anchors.push_back(v);
+    }
+  if (anchors.empty()) return 0;
+  s.solve_symmetric(anchors, std::vector<int>(anchors.size(), 0), {kPrefactorLabelId});
+  return seconds_since(t0);
+}
+
+double LabelPropagator::rebase() {
+  Impl& s = *impl_;
+  if (s.pending.ids.empty()) return 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  Impl::Pending p = std::move(s.pending);
+  s.pending = {};
+  std::vector<double> X;
+  s.factor_at(p.col_of, p.ids, p.identity, &X);
+  return seconds_since(t0);
+}
+
 LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, const std::vector<int>& labels,
                                           int num_labels) {
   if (num_labels < 0) throw InputError(kWhere, "constraints", "negative label count");
@@ -814,6 +867,7 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
   for (size_t q = 0; q < order.size(); ++q) sv[q] = vertices[order[q]], sl[q] = labels[order[q]];
   for (auto it = s.cache.begin(); it != s.cache.end(); ++it)
     if (it->ids == label_ids && it->vertices == sv && it->labels == sl) {
+      s.pending = {};
       LabelProbabilities r = it->result;
       r.factor_seconds = r.solve_seconds = 0;
       r.incremental = true;

@@ -197,6 +197,52 @@ TEST(LabelPropagation, IncrementalEqualsFromScratch) {
   EXPECT_LT(max_diff(a, session.solve(cv, cl, 3)), 1e-9);
 }
 
+TEST(LabelPropagation, PrefactoredFirstSolveIsAnExactUpdate) {
+  // Two disjoint tori and an isolated vertex. prefactor() factorizes before any stroke; the first
+  // solve — strokes on one torus only, the other left out — and the next ones must be updates that
+  // equal from-scratch solves, with the unscribbled torus uncolored.
+  Mesh a = test::torus(2, 0.6, 40, 20), b = test::torus(1, 0.3, 30, 15);
+  std::vector<Vec3> p = a.positions;
+  std::vector<Tri> tris = a.triangles;
+  const int off = a.num_vertices();
+  for (const Vec3& q : b.positions) p.push_back(q + Vec3(10, 0, 0));
+  for (Tri tri : b.triangles) tris.push_back({tri[0] + off, tri[1] + off, tri[2] + off});
+  p.push_back(Vec3(0, 9, 0));
+  Mesh m = Mesh::from_triangles(p, tris);
+  Topology t = build_topology(m);
+  const int nv = m.num_vertices();
+  auto w = random_weights(t.edges.size(), 11, 1e-3);
+  PropagationOptions scratch;
+  scratch.incremental = false;
+  LabelPropagator session(t, nv, symmetric(w));
+  EXPECT_GE(session.prefactor(), 0.0);
+  std::vector<int> cv, cl, ids = {5, 9};
+  for (int j = 0; j < 12; ++j) cv.push_back(j * 20 + 3), cl.push_back(0);       // torus a, label 5
+  for (int j = 0; j < 12; ++j) cv.push_back(j * 20 + 400 + 11), cl.push_back(1);  // torus a, label 9
+  auto first = session.solve(cv, cl, ids);
+  EXPECT_TRUE(first.incremental);
+  auto ref = LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids);
+  EXPECT_LT(max_diff(first, ref), 1e-9);
+  EXPECT_EQ(first.colored, ref.colored);
+  EXPECT_EQ(first.uncolored, b.num_vertices() + 1);
+  for (int v = off; v < nv; ++v) EXPECT_EQ(first.colored[v], 0);
+  // A stroke on the second torus now: its component joins, again an update.
+  for (int j = 0; j < 8; ++j) cv.push_back(off + j * 15), cl.push_back(1);
+  auto second = session.solve(cv, cl, ids);
+  auto ref2 = LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids);
+  EXPECT_LT(max_diff(second, ref2), 1e-9);
+  EXPECT_EQ(second.colored, ref2.colored);
+  EXPECT_EQ(second.uncolored, 1);
+  // rebase(): the base becomes the last update's constraints; the next stroke changes only its rows.
+  EXPECT_GT(session.rebase(), 0.0);
+  EXPECT_EQ(session.rebase(), 0.0);  // nothing left to do
+  for (int j = 0; j < 5; ++j) cv.push_back(j * 20 + 200 + 7), cl.push_back(0);
+  auto third = session.solve(cv, cl, ids);
+  EXPECT_TRUE(third.incremental);
+  EXPECT_EQ(third.changed_rows, 5);
+  EXPECT_LT(max_diff(third, LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids)), 1e-9);
+}
+
 TEST(LabelPropagation, LiteralSingularSystemIsReportedOrSolved) {
   // Each vertex puts (almost) all its weight on one neighbour that points back: 2-cycles the
   // walk can never leave. Either the trapped vertices are left uncolored, or a SolverError says why.

@@ -61,6 +61,10 @@ struct ColorizerOptions {
     return f;
   }();
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
+  /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
+  /// the first solve is then an update (0.21 s instead of 0.50 s at 400K faces) for 0.45 s more
+  /// preprocessing.
+  bool prefactor = true;
   ProgressCallback progress;  ///< optional; called during preprocessing
 };
 
@@ -76,6 +80,7 @@ struct Coloring {
 /// Preprocessing timings per stage, in seconds.
 struct PreprocessTimings {
   double curvature = 0, descriptors = 0, distances = 0, valleys = 0, field = 0, weights = 0, total = 0;
+  double factor = 0;  ///< ColorizerOptions::prefactor's factorization
 };
 
 class Colorizer {
@@ -100,6 +105,11 @@ class Colorizer {
   /// Propagates the constraints (Sec. 3.2). Reuses the previous factorization and solution
   /// when only some strokes were added or removed since the last call.
   Coloring solve(const Constraints& constraints);
+
+  /// For idle time after a solve (LabelPropagator::rebase): when the last solve was an update,
+  /// refactorize at its strokes so that the next added or removed stroke is a small update.
+  /// Returns the seconds it took (0: nothing to do).
+  double rebase();
 
   /// Convenience: scribbles → constraints (and feature lines) → solve.
   Coloring colorize(const Scribbles& scribbles);

@@ -90,6 +90,21 @@ class LabelPropagator {
   LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels,
                            const std::vector<int>& label_ids);
 
+  /// Factorizes now, before any constraint is known, a base system (one anchor vertex per
+  /// component, under the label id kPrefactorLabelId): the first solve() is then an update of
+  /// it (capacitance system, as for an added stroke) instead of a numeric factorization —
+  /// measured 0.21 s against 0.50 s for 10 strokes at 200K vertices. Does nothing for
+  /// non-symmetric weights or incremental = false. Returns the seconds it took. set_weights()
+  /// drops it.
+  double prefactor();
+  static constexpr int kPrefactorLabelId = 2147483647;  ///< the base system's label id (INT_MAX; any id works, even a caller's)
+
+  /// An update's cost grows with the constraints changed since the last factorization. When the
+  /// last solve was an update, rebase() factorizes at its constraints so that the next update
+  /// starts from them (one numeric factorization, ~0.45 s at 200K vertices): for idle time, e.g.
+  /// while the user draws the next stroke. Returns the seconds it took (0: nothing to do).
+  double rebase();
+
   /// New weights on the same mesh (e.g. another method, new feature lines): keeps the symbolic
   /// analysis, drops the factorization and cached results.
   void set_weights(PropagationWeights weights);
