@@ -105,7 +105,8 @@ int run_colorize(const ColorizeArgs& a) {
             {"distances", t.distances},
             {"valleys", t.valleys},
             {"field", t.field},
-            {"weights", t.weights}}}};
+            {"weights", t.weights},
+            {"factorization", t.factor}}}};
       atomic_write(a.report, [&](std::ostream& os) { os << r.dump(2) << "\n"; });
       written.push_back(a.report);
     }

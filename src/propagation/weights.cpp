@@ -91,6 +91,8 @@ PropagationWeights propagation_weights(const Topology& topo, const std::vector<d
   check_similarity(s, ne, "similarity");
   if (!scale_s.empty()) check_similarity(scale_s, ne, "scale similarity");
   if (!geometric.empty()) check_similarity(geometric, ne, "geometric weight");
+  if (!(options.geometric_power > 0 && std::isfinite(options.geometric_power)))
+    throw InputError("propagation/weights", "geometric_power", "must be positive and finite");
   PropagationWeights out;
   if (options.mode == WeightMode::Literal) {
     out.symmetric = false;
@@ -106,8 +108,11 @@ PropagationWeights propagation_weights(const Topology& topo, const std::vector<d
     for (double& v : g) v = std::max(v, 0.0);
     double med = median_of(g);
     if (!(med > 0)) med = 1.0;
-    for (size_t e = 0; e < ne; ++e)
-      out.edge[e] = std::max(out.edge[e] * std::max(g[e] / med, 1e-3), options.min_weight);
+    for (size_t e = 0; e < ne; ++e) {
+      double f = std::max(g[e] / med, 1e-3);
+      if (options.geometric_power != 1.0) f = std::pow(f, options.geometric_power);
+      out.edge[e] = std::max(out.edge[e] * f, options.min_weight);
+    }
   }
   return out;
 }

@@ -111,9 +111,16 @@ TEST(PropagationWeights, ModesAndGeometricFactor) {
   ASSERT_EQ(glob.edge.size(), t.edges.size());
   std::vector<double> g(t.edges.size(), 2.0);
   g[0] = 4.0;
-  auto geo = propagation_weights(t, s, o, {}, g);  // normalized to median 1: ×1 except edge 0 ×2
-  EXPECT_NEAR(geo.edge[0], std::max(2 * glob.edge[0], o.min_weight), 1e-15);
+  auto geo = propagation_weights(t, s, o, {}, g);  // normalized to median 1: ×1 except edge 0 ×2, squared
+  EXPECT_EQ(o.geometric_power, 2.0);
+  EXPECT_NEAR(geo.edge[0], std::max(4 * glob.edge[0], o.min_weight), 1e-15);
   EXPECT_NEAR(geo.edge[1], glob.edge[1], 1e-15);
+  o.geometric_power = 1.0;
+  auto geo1 = propagation_weights(t, s, o, {}, g);
+  EXPECT_NEAR(geo1.edge[0], std::max(2 * glob.edge[0], o.min_weight), 1e-15);
+  o.geometric_power = 0.0;
+  EXPECT_THROW(propagation_weights(t, s, o, {}, g), InputError);
+  o.geometric_power = 2.0;
   EXPECT_THROW(propagation_weights(t, std::vector<double>(3, 1.0), o), InputError);
   s[2] = std::nan("");
   EXPECT_THROW(propagation_weights(t, s, o), InputError);

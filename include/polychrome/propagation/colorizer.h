@@ -45,11 +45,12 @@ struct ColorizerOptions {
   double penalty_strength = 1.0;
   /// Full: P ← P^penalty_power before Eq. 8 (1 is Eq. 7; < 1 strengthens small angles).
   double penalty_power = 1.0;
-  /// Sec. 4.2 valley faces. threshold = 0.15 (rtsc's 0.1 is geometry's default): on the PSB dev
-  /// set 0.15–0.2 measured 0.920 against 0.919 at 0.1 (fewer weak valleys cutting regions apart).
+  /// Sec. 4.2 valley faces. threshold = 0.2 (rtsc's 0.1 is geometry's default): fewer weak valleys
+  /// cutting regions apart. PSB dev set, with geometric_power 2: 0.15 → 0.9208, 0.2 → 0.9210,
+  /// 0.25 → 0.9175, 0.3 → 0.9156.
   ValleyOptions valleys = [] {
     ValleyOptions v;
-    v.threshold = 0.15;
+    v.threshold = 0.2;
     return v;
   }();
   /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; geometry's default 1e-8): where the

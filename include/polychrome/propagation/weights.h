@@ -31,6 +31,10 @@ struct WeightOptions {
   /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan
   /// measured best on the PSB dev set (basic 0.889 → 0.899, full 0.895 → 0.907).
   GeometricWeight geometric = GeometricWeight::Cotan;
+  /// The geometric factor enters as (g / median g)^power. 2 measured best on the PSB dev set (full
+  /// 0.9197 → 0.9208 at 1, 1.25 0.9200, 1.5 0.9203, 3 0.9185): the cotangent factor squared
+  /// strengthens the mesh's own resolution against the similarity's.
+  double geometric_power = 2.0;
 };
 
 /// The weights of one propagation system.
