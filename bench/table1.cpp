@@ -21,6 +21,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 #include <type_traits>
@@ -135,7 +136,8 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
   ColorizerOptions opt;
   opt.method = Method::Full;
   double t0 = now();
-  Colorizer c(mesh, opt);  // preprocessing, the propagation system factorized at its end
+  auto session = std::make_unique<Colorizer>(mesh, opt);  // preprocessing; the system factorized at its end
+  Colorizer& c = *session;
   r.preprocess = now() - t0;
   r.t = c.timings();
   Scribbles all = make_strokes(c.mesh(), c.topology(), 11, 7);
@@ -159,6 +161,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
   t0 = now();
   Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
   r.remove = now() - t0;
+  session.reset();  // the peak memory is that of one session
   // From-scratch references: every solve a numeric factorization.
   opt.prefactor = false;
   opt.solver.incremental = false;

@@ -92,7 +92,7 @@ PropagationWeights propagation_weights(const Topology& topo, const std::vector<d
   if (!scale_s.empty()) check_similarity(scale_s, ne, "scale similarity");
   if (!geometric.empty()) check_similarity(geometric, ne, "geometric weight");
   if (!(options.geometric_power > 0 && std::isfinite(options.geometric_power)))
-    throw InputError("propagation/weights", "geometric_power", "must be positive and finite");
+    throw InputError(kWhere, "geometric_power", "must be positive and finite");
   PropagationWeights out;
   if (options.mode == WeightMode::Literal) {
     out.symmetric = false;

@@ -41,8 +41,9 @@ struct PropagationOptions {
   /// at most this many vertices differ from its constraints (added, removed or relabeled);
   /// beyond it the matrix is refactorized.
   int max_incremental_rows = 600;
-  /// ... and while its estimated flops stay below this many numeric factorizations' flops.
-  double max_incremental_cost = 3.0;
+  /// ... and while its estimated flops stay below this many numeric factorizations' flops (4: an
+  /// update at 3.0 took 0.13 s against 0.29 s for the refactorization, cheburashka-x16).
+  double max_incremental_cost = 4.0;
   bool incremental = true;  ///< false: every solve refactorizes
   /// An incremental solve is accepted when every free row's residual, relative to the row's
   /// Σ_j w_ij, is below this; else the matrix is refactorized.
