@@ -29,6 +29,7 @@
 
 #include <fmt/core.h>
 
+#include "polychrome/allocator.h"
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/propagation/colorizer.h"
 #include "polychrome/scribbles.h"
@@ -176,6 +177,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory();  // as the CLI and the server do
   long max_faces = 2000000;
   std::string only;
   for (int i = 1; i < argc; ++i) {

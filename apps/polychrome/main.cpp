@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "command.h"
+#include "polychrome/allocator.h"
 #include "polychrome/error.h"
 
 namespace polychrome::cli {
@@ -25,6 +26,7 @@ void warn(const std::string& message) {
 int main(int argc, char** argv) {
   using namespace polychrome;
   using namespace polychrome::cli;
+  keep_freed_memory();
   CLI::App app{
       "polychrome — colorize a 3D mesh from a few color scribbles (Leifman & Tal, \"Mesh Colorization\", 2012).\n"
       "Exit status: 0 success, 1 bad input (one line on stderr names the file and the problem), 2 bad usage.",

@@ -490,7 +490,10 @@ struct LabelPropagator::Impl {
     std::vector<int> rows;
     Eigen::MatrixXd Z;
     ps.gather(supernodes, &rows, &Z);
-    const Eigen::MatrixXd G = Z.transpose() * Z;
+    // G = Zᵀ Z, symmetric: one triangle (a rank update, half the flops of a product), mirrored.
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(Z.cols(), Z.cols());
+    G.selfadjointView<Eigen::Upper>().rankUpdate(Z.transpose());
+    G.triangularView<Eigen::StrictlyLower>() = G.transpose();
     // x0 at S and N in target columns.
     auto x0 = [&](int v, int k) { return base_col[k] >= 0 ? base_x[size_t(v) * Kb + base_col[k]] : 0.0; };
     Eigen::MatrixXd BN = Eigen::MatrixXd::Zero(nN, nR);  // B_N(j, r) = w_jr
