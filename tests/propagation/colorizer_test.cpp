@@ -172,7 +172,10 @@ TEST(Colorizer, IncrementalStrokesMatchFromScratch) {
   EXPECT_TRUE(session.last_probabilities().incremental);
   Coloring removed = session.solve(constraints_of(session, fewer));
   EXPECT_TRUE(session.last_probabilities().incremental);
-  Colorizer fresh1(m, basic()), fresh2(m, basic());
+  ColorizerOptions scratch = basic();  // references: a numeric factorization for every solve
+  scratch.prefactor = false;
+  scratch.solver.incremental = false;
+  Colorizer fresh1(m, scratch), fresh2(m, scratch);
   EXPECT_LT(max_diff(added, fresh1.solve(constraints_of(fresh1, more))), 1.0 / 255);
   EXPECT_LT(max_diff(removed, fresh2.solve(constraints_of(fresh2, fewer))), 1.0 / 255);
   // colorize() gives the same as solve().
@@ -182,8 +185,42 @@ TEST(Colorizer, IncrementalStrokesMatchFromScratch) {
   shifted.strokes.erase(shifted.strokes.begin());
   Coloring sh = session.solve(constraints_of(session, shifted));
   EXPECT_TRUE(session.last_probabilities().incremental);
-  Colorizer fresh3(m, basic());
+  Colorizer fresh3(m, scratch);
   EXPECT_LT(max_diff(sh, fresh3.solve(constraints_of(fresh3, shifted))), 1.0 / 255);
+  EXPECT_FALSE(fresh3.last_probabilities().incremental);
+}
+
+TEST(Colorizer, PrefactoredFirstSolveAndRebase) {
+  // The default factorizes at the end of preprocessing: the first solve is an update of it and
+  // equals a from-scratch solve; rebase() then makes the next stroke a small update.
+  Mesh m = bumpy_sphere(4);
+  Colorizer session(m);  // full method, defaults
+  EXPECT_GT(session.timings().factor, 0.0);
+  ColorizerOptions scratch;
+  scratch.prefactor = false;
+  scratch.solver.incremental = false;
+  Colorizer ref(m, scratch);
+  EXPECT_EQ(ref.timings().factor, 0.0);
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 12, 13, 14}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {1000, 1001, 1002}));
+  auto max_diff = [](const Coloring& x, const Coloring& y) {
+    double d = 0;
+    for (size_t v = 0; v < x.vertex_colors.size(); ++v) d = std::max(d, (x.vertex_colors[v] - y.vertex_colors[v]).cwiseAbs().maxCoeff());
+    return d;
+  };
+  const Constraints c2 = constraints_of(session, s);
+  Coloring first = session.solve(c2);
+  EXPECT_TRUE(session.last_probabilities().incremental);
+  EXPECT_LT(max_diff(first, ref.solve(constraints_of(ref, s))), 1e-9);
+  EXPECT_GT(session.rebase(), 0.0);
+  s.strokes.push_back(vertex_stroke("#00ff00", kGreen, {2000, 2001, 2002}));
+  const Constraints c3 = constraints_of(session, s);
+  Coloring next = session.solve(c3);
+  EXPECT_TRUE(session.last_probabilities().incremental);
+  // Only the new stroke's vertices differ from the rebased factorization.
+  EXPECT_EQ(session.last_probabilities().changed_rows, static_cast<int>(c3.vertices.size() - c2.vertices.size()));
+  EXPECT_LT(max_diff(next, ref.solve(constraints_of(ref, s))), 1e-9);
 }
 
 TEST(Colorizer, LiteralWeightsRunOrFailWithSolverError) {
