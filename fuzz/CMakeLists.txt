@@ -20,7 +20,7 @@ target_link_libraries(polychrome_fuzz_core
   PUBLIC Eigen3::Eigen polychrome_flags
   PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads)
 
-foreach(target fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_scribbles)
+foreach(target fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_gltf fuzz_scribbles)
   add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_link_libraries(${target} PRIVATE polychrome_fuzz_core)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)

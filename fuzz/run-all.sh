@@ -10,7 +10,7 @@ seconds=${1:-60}
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(dirname "$here")
 build=${POLYCHROME_FUZZ_BUILD:-$repo/build-fuzz}
-targets=${FUZZ_TARGETS:-"fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_scribbles"}
+targets=${FUZZ_TARGETS:-"fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_gltf fuzz_scribbles"}
 
 if [[ ! -f "$build/build.ninja" ]]; then
   CC=clang CXX=clang++ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -172,7 +172,7 @@ Register reg{{"analyze",
               "Show what the algorithm sees: curvature, similarity, valleys or the feature-line field as vertex colors",
               [](CLI::App& sub) -> std::function<int()> {
                 auto a = std::make_shared<AnalyzeArgs>();
-                sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl")->required();
+                sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl .gltf .glb")->required();
                 sub.add_option("-o,--output", a->out,
                                "Output: a colored mesh (.ply .obj .off .glb .gltf, input order kept) or a picture "
                                "(.png, drawn as `polychrome render` would)")

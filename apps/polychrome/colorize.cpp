@@ -123,7 +123,7 @@ Register reg{{"colorize",
               [](CLI::App& sub) -> std::function<int()> {
                 auto a = std::make_shared<ColorizeArgs>();
                 sub.add_option("mesh", a->mesh,
-                               "Input mesh: .obj .ply .off .stl (default: the demo mesh, with --scribbles "
+                               "Input mesh: .obj .ply .off .stl .gltf .glb (default: the demo mesh, with --scribbles "
                                "defaulting to the demo scribbles)");
                 sub.add_option("-s,--scribbles", a->scribbles,
                                "Scribble file (JSON, format polychrome-scribbles version 1; see README)");

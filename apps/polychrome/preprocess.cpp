@@ -44,7 +44,7 @@ Register reg{{"preprocess",
               "the cache, keyed by the mesh content, so colorize and serve open it without preprocessing",
               [](CLI::App& sub) -> std::function<int()> {
                 auto a = std::make_shared<PreprocessArgs>();
-                sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl")->required();
+                sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl .gltf .glb")->required();
                 sub.add_option("--cache-dir", a->cache_dir,
                                "Cache folder (default $POLYCHROME_CACHE_DIR, else $XDG_CACHE_HOME/polychrome/"
                                "preprocessed, else ~/.cache/polychrome/preprocessed)");

@@ -101,7 +101,7 @@ Register reg{{"render",
               "Draw a (colored) mesh offscreen and write a PNG: smooth shading, two lights, camera fitted to the mesh",
               [](CLI::App& sub) -> std::function<int()> {
                 auto a = std::make_shared<RenderCommandArgs>();
-                sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl; vertex colors are drawn when "
+                sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl .gltf .glb; vertex colors are drawn when "
                                                 "present, flat gray (#c8c8c8) otherwise")
                     ->required();
                 sub.add_option("-o,--output", a->out, "Output picture (.png)")->required();

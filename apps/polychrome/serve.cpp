@@ -128,7 +128,7 @@ Register reg{{"serve",
               [](CLI::App& sub) -> std::function<int()> {
                 auto a = std::make_shared<ServeArgs>();
                 sub.add_option("mesh", a->mesh,
-                               "Mesh to colorize: .obj .ply .off .stl (default: the demo mesh with its scribbles)");
+                               "Mesh to colorize: .obj .ply .off .stl .gltf .glb (default: the demo mesh with its scribbles)");
                 sub.add_option("-s,--scribbles", a->scribbles,
                                "Start from this scribble file instead of resuming the session (the session's "
                                "earlier scribbles are kept as scribbles.previous.json)");

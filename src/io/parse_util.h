@@ -177,6 +177,7 @@ std::string extension_of(const std::string& name);
 
 /// The readers, one per format (bytes: the whole file; name: for messages).
 Mesh read_obj(std::string_view bytes, const std::string& name, const ReadOptions& options);
+Mesh read_gltf(std::string_view bytes, const std::string& name, const ReadOptions& options);  // .gltf and .glb
 Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions& options);
 Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions& options);
 Mesh read_stl(std::string_view bytes, const std::string& name, const ReadOptions& options);

@@ -77,7 +77,8 @@ Mesh read_mesh_from_memory(const std::string& bytes, const std::string& name, co
   else if (ext == "ply") reader = read_ply;
   else if (ext == "off") reader = read_off;
   else if (ext == "stl") reader = read_stl;
-  else fail(name, "", "unknown mesh format '." + ext + "' (expected .obj, .ply, .off or .stl)");
+  else if (ext == "gltf" || ext == "glb") reader = read_gltf;
+  else fail(name, "", "unknown mesh format '." + ext + "' (expected .obj, .ply, .off, .stl, .gltf or .glb)");
   if (bytes.empty()) fail(name, "header", "the file is empty");
   if (bytes.size() > options.max_memory_bytes)
     fail(name, "header", "the file has " + std::to_string(bytes.size()) + " bytes, more than the memory limit of " +
