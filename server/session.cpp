@@ -103,13 +103,17 @@ double seconds_since(clock_type::time_point t) {
 
 }  // namespace
 
+/// An update slower than this is followed by Colorizer::rebase() in the session's idle thread
+/// (40-60 ms updates at 400K faces stay as they are; the first solve, 0.16 s, triggers one).
+constexpr double kRebaseAfterSeconds = 0.1;
+
 struct Session::Impl {
   // Guards everything below except the progress fields.
   mutable std::mutex mutex;
   mutable std::condition_variable ready_cv;
   std::thread worker;
-  // Idle-time refactorization after a solve (Colorizer::rebase), so that the next stroke is a
-  // small update; it holds the lock while it runs (~0.45 s at 400K faces).
+  // Idle-time refactorization after a slow update (Colorizer::rebase), so that the next stroke
+  // is a small update again; it holds the lock while it runs (~0.45 s at 400K faces).
   std::thread rebaser;
   std::condition_variable rebase_cv;
   bool rebase_wanted = false, stopping = false;
@@ -176,8 +180,12 @@ struct Session::Impl {
       }
       colored = true;
       solve_error.clear();
-      rebase_wanted = true;
-      rebase_cv.notify_all();
+      // An update that has grown slow (its cost rises with the strokes changed since the last
+      // factorization) asks for a refactorization at the current strokes in idle time.
+      if (!s.strokes.empty() && c.last_probabilities().incremental && solve_seconds >= kRebaseAfterSeconds) {
+        rebase_wanted = true;
+        rebase_cv.notify_all();
+      }
     } catch (...) {
       if (ft_changed) {
         try {

@@ -11,6 +11,8 @@
 //   OFF  [ST][C][N]OFF, vertex colors as 0..255 integers or 0..1 floats, face colors ignored.
 //   STL  binary when the size is 84 + 50 n, else ASCII; exactly equal positions are welded in
 //        order of first appearance.
+//   glTF .glb / .gltf 2.0: the triangles of every primitive in scene order, node transforms
+//        applied, COLOR_0 (linear → sRGB); see src/io/read_gltf.cpp.
 // Colors are kept (in [0,1]) only when every vertex has one. Polygons are fan-triangulated
 // (Mesh::add_face). Degenerate faces and isolated vertices are kept.
 #pragma once
@@ -27,7 +29,7 @@ struct ReadOptions {
   size_t max_memory_bytes = size_t(16) << 30;
 };
 
-/// Reads a mesh by extension (.obj .ply .off .stl, case-insensitive). Throws InputError with
+/// Reads a mesh by extension (.obj .ply .off .stl .gltf .glb, case-insensitive). Throws InputError with
 /// "<path>: <place>: <problem>" for anything malformed: empty or truncated files,
 /// counts beyond what the file can hold, bad indices, NaN/Inf coordinates, no faces.
 /// The place is "line N" (text formats), "header line N" / "header" (PLY header, counts,
