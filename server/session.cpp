@@ -405,7 +405,7 @@ std::string Session::status_json() const {
     const PreprocessTimings& p = im.colorizer->timings();
     t["stages"] = {{"curvature", p.curvature}, {"descriptors", p.descriptors}, {"distances", p.distances},
                    {"valleys", p.valleys},       {"field", p.field},             {"weights", p.weights},
-                   {"total", p.total}};
+                   {"factorization", p.factor},  {"total", p.total}};
   }
   j["timings"] = t;
   j["session"] = {{"file", scribbles_path()},
