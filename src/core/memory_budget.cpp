@@ -37,10 +37,11 @@ size_t available_memory_bytes() {
 }
 
 size_t estimated_pipeline_bytes(size_t vertices, size_t triangles, int labels) {
-  // Measured with polychrome_bench (peak RSS, full method): about 1.0 KiB per triangle on
-  // 0.4M-1.6M faces, dominated by the Cholesky factor and the descriptors; the label
+  // Measured with polychrome_bench (peak RSS of one session, full method): 1,675 bytes per
+  // triangle at 0.4M faces and 1,719 at 1.6M (639 and 2,621 MiB), dominated by the two Cholesky
+  // factors (field and propagation, both kept for updates) and the descriptors; the label
   // indicators add 8 bytes × labels per vertex in each of a few vectors. A 1.5× margin.
-  const double per_triangle = 1100.0, per_vertex = 64.0 + 32.0 * labels;
+  const double per_triangle = 1750.0, per_vertex = 64.0 + 32.0 * labels;
   return static_cast<size_t>(1.5 * (per_triangle * static_cast<double>(triangles) + per_vertex * static_cast<double>(vertices)));
 }
 
