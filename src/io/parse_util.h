@@ -15,6 +15,7 @@
 #include <string>
 #include <string_view>
 
+#include "../core/huge_pages.h"
 #include "polychrome/error.h"
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/mesh.h"
@@ -56,11 +57,7 @@ class MemoryBudget {
   size_t used_;
 };
 
-/// Asks the kernel to back [p, p + bytes) with huge pages where it allows (Linux THP in
-/// "madvise" mode). Page faults dominate loading a large mesh when every 4 KiB page traps
-/// (≈ 35 µs each on the project's VMs: 0.6 s for 64 MB); 2 MiB pages cut that ~500-fold.
-/// Only a hint: does nothing for small ranges or where unsupported.
-void advise_huge_pages(const void* p, size_t bytes);
+using polychrome::detail::advise_huge_pages;  // core/huge_pages.h
 
 /// Makes room for n elements (growing geometrically, so repeated calls stay linear), with the
 /// new storage advised for huge pages when it is large.

@@ -9,7 +9,6 @@
 #include <cstring>
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -20,19 +19,6 @@ namespace io_detail {
 
 void fail(const std::string& name, const std::string& place, const std::string& problem) {
   throw InputError(name, place, problem);
-}
-
-void advise_huge_pages(const void* p, size_t bytes) {
-#ifdef MADV_HUGEPAGE
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  if (bytes < kHuge) return;
-  const uintptr_t a = reinterpret_cast<uintptr_t>(p);
-  const uintptr_t begin = (a + kHuge - 1) & ~(kHuge - 1), end = (a + bytes) & ~(kHuge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)p;
-  (void)bytes;
-#endif
 }
 
 bool parse_out_of_range(std::string_view t, double& out) {

@@ -63,7 +63,7 @@ struct ColorizerOptions {
   }();
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
   /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
-  /// the first solve is then an update (0.21 s instead of 0.50 s at 400K faces) for 0.45 s more
+  /// the first solve is then an update (0.16 s instead of 0.55 s at 400K faces) for 0.43 s more
   /// preprocessing.
   bool prefactor = true;
   ProgressCallback progress;  ///< optional; called during preprocessing

@@ -94,7 +94,7 @@ class LabelPropagator {
   /// Factorizes now, before any constraint is known, a base system (one anchor vertex per
   /// component, under the label id kPrefactorLabelId): the first solve() is then an update of
   /// it (capacitance system, as for an added stroke) instead of a numeric factorization —
-  /// measured 0.21 s against 0.50 s for 10 strokes at 200K vertices. Does nothing for
+  /// measured 0.16 s against 0.55 s for 10 strokes at 200K vertices. Does nothing for
   /// non-symmetric weights or incremental = false. Returns the seconds it took. set_weights()
   /// drops it.
   double prefactor();
