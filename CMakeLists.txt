@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
 project(polychrome VERSION 0.1.0 LANGUAGES C CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -16,6 +17,7 @@ option(POLYCHROME_TESTS "Build the tests" ON)
 option(POLYCHROME_BENCH "Build the benchmark" ON)
 option(POLYCHROME_SERVER "Build the HTTP server (polychrome serve)" ON)
 option(POLYCHROME_RENDER "Build offscreen rendering (polychrome render, OSMesa)" ON)
+option(POLYCHROME_PYTHON "Build the Python module (pybind11) into build/python" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -55,12 +57,24 @@ endif()
 
 # ---------------------------------------------------------------- core library
 # One folder per pipeline stage: io → geometry → descriptors → field → propagation.
+# Installed as libpolychrome.a with the exported target polychrome::polychrome (see "install"
+# below); the warning and sanitizer flags stay private to this build.
 file(GLOB_RECURSE POLYCHROME_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(polychrome_core STATIC ${POLYCHROME_CORE_SOURCES})
-target_include_directories(polychrome_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+add_library(polychrome::polychrome ALIAS polychrome_core)
+set_target_properties(polychrome_core PROPERTIES
+  OUTPUT_NAME polychrome EXPORT_NAME polychrome
+  POSITION_INDEPENDENT_CODE ON)  # the Python module links it into a shared object
+target_include_directories(polychrome_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(polychrome_core
-  PUBLIC Eigen3::Eigen polychrome_flags
-  PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads)
+  # The flags reach the project's own targets (tests, apps: a sanitized build links the
+  # sanitizer runtime everywhere), never the installed target.
+  PUBLIC Eigen3::Eigen $<BUILD_INTERFACE:polychrome_flags>
+  PRIVATE $<BUILD_INTERFACE:polychrome_suitesparse>
+          nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads
+  # In the installed package SuiteSparse comes from polychromeConfig.cmake's own search.
+  INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:polychrome::suitesparse>>)
 target_compile_definitions(polychrome_core PUBLIC EIGEN_MPL2_ONLY)
 
 # ---------------------------------------------------------------- offscreen rendering
@@ -89,8 +103,6 @@ if(POLYCHROME_SERVER)
     target_include_directories(polychrome_server PUBLIC ${PROJECT_SOURCE_DIR}/server)
     target_link_libraries(polychrome_server PUBLIC polychrome_core
       PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
-    target_compile_definitions(polychrome_server PRIVATE
-      POLYCHROME_WEB_DIR="${PROJECT_SOURCE_DIR}/web/dist")
   endif()
 endif()
 
@@ -106,8 +118,12 @@ if(TARGET polychrome_render)
   target_link_libraries(polychrome PRIVATE polychrome_render)
   target_compile_definitions(polychrome PRIVATE POLYCHROME_HAVE_RENDER=1)
 endif()
-target_compile_definitions(polychrome PRIVATE POLYCHROME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(polychrome PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# No source path is compiled in: the executable finds the web app and the demo scribbles
+# relative to itself, in <bin>/web and <bin>/demo (here: links into the source tree) or in
+# <bin>/../share/polychrome/{web,demo} (installed).
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/web/dist ${PROJECT_BINARY_DIR}/web SYMBOLIC)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/demo ${PROJECT_BINARY_DIR}/demo SYMBOLIC)
 
 # ---------------------------------------------------------------- tests, bench, fuzz
 if(POLYCHROME_TESTS)
@@ -136,3 +152,39 @@ if(NODE_PROGRAM AND EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/esbuild)
 else()
   message(STATUS "polychrome: web/node_modules missing (run scripts/install-deps): the browser app is not bundled")
 endif()
+
+# ---------------------------------------------------------------- Python module
+if(POLYCHROME_PYTHON)
+  # Debian's interpreter (its numpy, pybind11 and pytest), not one earlier in PATH (pyenv).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "polychrome: python3-dev or python3-pybind11 missing (scripts/install-deps): no Python module")
+    set(POLYCHROME_PYTHON OFF)
+  endif()
+endif()
+
+# ---------------------------------------------------------------- install
+#   cmake --install build --prefix P
+# P/include/polychrome, P/lib/libpolychrome.a, P/lib/cmake/polychrome (find_package(polychrome)),
+# P/bin/polychrome, P/share/polychrome/{web,demo}, and the Python module (see python/).
+include(CMakePackageConfigHelpers)
+set(POLYCHROME_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/polychrome)
+install(TARGETS polychrome_core EXPORT polychromeTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/polychrome DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT polychromeTargets NAMESPACE polychrome:: DESTINATION ${POLYCHROME_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/polychromeConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/polychromeConfig.cmake INSTALL_DESTINATION ${POLYCHROME_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/polychromeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/polychromeConfig.cmake ${PROJECT_BINARY_DIR}/polychromeConfigVersion.cmake
+  DESTINATION ${POLYCHROME_CMAKE_DIR})
+install(TARGETS polychrome RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/demo/ DESTINATION ${CMAKE_INSTALL_DATADIR}/polychrome/demo)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/polychrome/web OPTIONAL)

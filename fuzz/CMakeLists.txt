@@ -8,7 +8,7 @@ endif()
 
 # The code under test, compiled again with coverage instrumentation and the sanitizers.
 file(GLOB POLYCHROME_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/src/io/*.cpp ${PROJECT_SOURCE_DIR}/src/core/*.cpp)
+  ${PROJECT_SOURCE_DIR}/src/io/*.cpp ${PROJECT_SOURCE_DIR}/src/core/*.cpp ${PROJECT_SOURCE_DIR}/src/scribbles/*.cpp)
 set(POLYCHROME_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
   -fno-omit-frame-pointer -g)
 add_library(polychrome_fuzz_core STATIC ${POLYCHROME_FUZZ_LIB_SOURCES})

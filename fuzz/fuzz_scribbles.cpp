@@ -5,7 +5,7 @@
 #include <string>
 
 #include "polychrome/error.h"
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/scribbles_format.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

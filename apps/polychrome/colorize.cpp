@@ -49,7 +49,7 @@ int run_colorize(const ColorizeArgs& a) {
 
   ColorizerOptions opt;
   opt.method = a.basic ? Method::Basic : Method::Full;
-  opt.weights = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
+  opt.weights.mode = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
   CacheOptions cache;

@@ -45,7 +45,17 @@ std::string default_demo_mesh() {
 }
 
 std::string default_demo_scribbles() {
-  return (fs::path(POLYCHROME_SOURCE_DIR) / "demo" / (std::string(kName) + ".scribbles.json")).string();
+  // Beside the executable: <bin>/demo in the build tree (a link to the source tree's demo/),
+  // <bin>/../share/polychrome/demo when installed.
+  const std::string file = std::string(kName) + ".scribbles.json";
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw InputError("/proc/self/exe", "", "cannot locate the executable to find the demo scribbles");
+  const fs::path bin = exe.parent_path();
+  for (const fs::path& dir : {bin / "demo", bin / ".." / "share" / "polychrome" / "demo"})
+    if (fs::is_regular_file(dir / file, ec)) return (dir / file).lexically_normal().string();
+  throw InputError((bin / "demo" / file).string(), "",
+                   "missing (nor in ../share/polychrome/demo): the demo scribbles ship with polychrome");
 }
 
 }  // namespace polychrome::cli

@@ -5,9 +5,8 @@ namespace polychrome {
 
 /// Every solve allocates and frees a few buffers of #V × K doubles (6 MB at 200K vertices).
 /// glibc hands such blocks back to the kernel when they are freed, so each new one costs page
-/// faults, which are slow on virtual machines: measured at 400K faces, the first solve took
-/// 0.39 s with them and 0.18 s without, a removed stroke 103 ms against 66 ms. This keeps freed
-/// blocks in the process for reuse (the peak memory does not grow: measured 641 → 630 MiB).
+/// faults, which are slow on virtual machines (README, "Speed, measured"). This keeps freed
+/// blocks in the process for reuse; the peak memory does not grow.
 /// Call once at program start (the CLI, the server and the benchmark do); a no-op off glibc.
 void keep_freed_memory();
 

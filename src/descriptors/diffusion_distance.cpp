@@ -1,5 +1,5 @@
 // polychrome — diffusion distance (Ling & Okada 2006), as the authors' dd_dist::dd2D
-// (algorithm notes §3): fixed 3×3 Gaussian of σ = 0.5 renormalized at the borders, 2×2 block
+// (docs/algorithm.md §3): fixed 3×3 Gaussian of σ = 0.5 renormalized at the borders, 2×2 block
 // sums, one L1 term per layer down to 1×1.
 #include "polychrome/descriptors/diffusion_distance.h"
 

@@ -1,4 +1,4 @@
-// polychrome — spin-image variant of Sec. 3.1 (algorithm notes §4).
+// polychrome — spin-image variant of Sec. 3.1 (docs/algorithm.md §4).
 //
 // Speed: on a mesh the support cylinder (radius 8b, height 8b) holds ~200–300 vertices, so a
 // 200K-vertex mesh needs ~60M point tests. The default search puts the vertices in a uniform

@@ -130,7 +130,7 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
   for (double s : {o.smoothing, o.smoothing_diagonal, o.min_component_strength})
     if (!std::isfinite(s) || s < 0) throw InputError(where, "options", "smoothing and pruning must be finite and >= 0");
 
-  // Optional smoothing on a copy (notes §2, "Noisy scans").
+  // Optional smoothing on a copy (docs/algorithm.md §2, "Noisy scans").
   double sigma = std::max(o.smoothing * median_edge, o.smoothing_diagonal * bounding_box_diagonal(mesh));
   if (sigma > 0 && smoothing_passes(mesh, topo, sigma) == 0) sigma = 0;  // below the 1-ring scale: a no-op
   const Curvature* c = &curvature;

@@ -1,6 +1,6 @@
 // Rusinkiewicz 2004 as in trimesh2 TriMesh_curvature.cc (need_curvatures, need_dcurv), with
 // two deliberate differences: the small SPD systems are solved by Eigen's LDLT (trimesh2 2.13's
-// ldltdc fast path reads unfilled entries; notes §1.9), and the per-vertex averages are
+// ldltdc fast path reads unfilled entries; docs/algorithm.md §1.7), and the per-vertex averages are
 // gathered per vertex over its triangles (race-free under TBB) and normalized by the corner
 // areas actually used, so skipped triangles do not shrink a vertex's curvature.
 #include "polychrome/geometry/curvature.h"

@@ -28,14 +28,17 @@ bool next_content(LineReader& lines, std::string_view& line) {
 
 bool has_decimal(std::string_view t) { return t.find_first_of(".eE") != std::string_view::npos; }
 
-}  // namespace
-
-Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions& options) {
-  LineReader lines(bytes.data(), bytes.data() + bytes.size());
-  std::string_view line, tok;
-  if (!next_content(lines, line)) fail(name, "header", "no OFF header or counts");
+/// What the keyword line declares.
+struct Layout {
   bool colored = false, normals = false, texcoords = false;
-  std::string_view rest = line;
+};
+
+/// The keyword ([ST][C][N]OFF, or none when the first line holds the counts); leaves `rest` on
+/// what follows it on its line.
+Layout parse_keyword(LineReader& lines, std::string_view line, std::string_view& rest, const std::string& name) {
+  Layout l;
+  std::string_view tok;
+  rest = line;
   next_token(rest, tok);
   int64_t probe = 0;
   if (tok.size() >= 3 && tok.substr(tok.size() - 3) == "OFF") {
@@ -43,13 +46,13 @@ Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions
     std::string_view prefix = tok.substr(0, tok.size() - 3);
     while (!prefix.empty()) {
       if (prefix.substr(0, 2) == "ST") {
-        texcoords = true;
+        l.texcoords = true;
         prefix.remove_prefix(2);
       } else if (prefix[0] == 'C') {
-        colored = true;
+        l.colored = true;
         prefix.remove_prefix(1);
       } else if (prefix[0] == 'N') {
-        normals = true;
+        l.normals = true;
         prefix.remove_prefix(1);
       } else if (prefix[0] == '4' || prefix[0] == 'n') {
         fail(name, line_place(lines.line_number()), "only 3-dimensional OFF is supported, not " + quote(tok));
@@ -62,43 +65,57 @@ Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions
   } else {
     fail(name, "header", "not an OFF file (first word " + quote(tok) + ")");
   }
+  return l;
+}
 
-  // Counts: on the rest of the keyword line, else on the next line with content.
+struct Counts {
+  int64_t vertices = -1, faces = -1;
+  size_t line = 0;
+};
+
+/// The counts: on the rest of the keyword line, else on the next line with content.
+Counts parse_counts(LineReader& lines, std::string_view rest, const std::string& name) {
+  std::string_view line, tok;
   if (!next_token(rest, tok)) {
     if (!next_content(lines, line)) fail(name, line_place(lines.line_number()), "missing vertex and face counts");
     rest = line;
     next_token(rest, tok);
   }
   if (tok == "BINARY") fail(name, line_place(lines.line_number()), "binary OFF is not supported");
-  const size_t count_line = lines.line_number();
-  int64_t nv = -1, nf = -1;
-  if (!parse_int(tok, nv) || nv < 0) fail(name, line_place(count_line), "bad vertex count " + quote(tok));
-  if (!next_token(rest, tok)) fail(name, line_place(count_line), "missing face count");
-  if (!parse_int(tok, nf) || nf < 0) fail(name, line_place(count_line), "bad face count " + quote(tok));
+  Counts c;
+  c.line = lines.line_number();
+  if (!parse_int(tok, c.vertices) || c.vertices < 0) fail(name, line_place(c.line), "bad vertex count " + quote(tok));
+  if (!next_token(rest, tok)) fail(name, line_place(c.line), "missing face count");
+  if (!parse_int(tok, c.faces) || c.faces < 0) fail(name, line_place(c.line), "bad face count " + quote(tok));
+  return c;
+}
 
-  // Before allocating: "0 0 0\n" is the shortest vertex, "3 0 0 0\n" the shortest face.
-  const uint64_t left = static_cast<uint64_t>(bytes.data() + bytes.size() - lines.position());
+/// The counts against the bytes left ("0 0 0\n" is the shortest vertex, "3 0 0 0\n" the
+/// shortest face) and the memory limit, before anything is allocated.
+void check_counts(const Counts& c, uint64_t left, bool colored, MemoryBudget& budget, const std::string& name) {
+  const int64_t nv = c.vertices, nf = c.faces;
   const uint64_t unv = static_cast<uint64_t>(nv), unf = static_cast<uint64_t>(nf);
   uint64_t need_v = 0, need_f = 0;
   if (!checked_mul(unv, 6, need_v) || !checked_mul(unf, 8, need_f) || need_v > left + 1 || need_f > left + 1 ||
       need_v + need_f > left + 1)
-    fail(name, line_place(count_line), "the counts (" + std::to_string(nv) + " vertices, " + std::to_string(nf) +
-                                           " faces) are more than the " + std::to_string(left) + " bytes left can hold");
+    fail(name, line_place(c.line), "the counts (" + std::to_string(nv) + " vertices, " + std::to_string(nf) +
+                                       " faces) are more than the " + std::to_string(left) + " bytes left can hold");
   if (nv > std::numeric_limits<int>::max() || nf > std::numeric_limits<int>::max())
-    fail(name, line_place(count_line), "too many vertices or faces");
-  MemoryBudget budget(options.max_memory_bytes, bytes.size());
+    fail(name, line_place(c.line), "too many vertices or faces");
   if (!budget.charge(static_cast<size_t>(nv) * (kBytesPerVertex + (colored ? kBytesPerColor : 0))) ||
       !budget.charge(static_cast<size_t>(nf) * face_bytes(3)))
-    fail(name, line_place(count_line), "the declared mesh needs more than the memory limit of " +
-                                           std::to_string(budget.limit()) + " bytes");
+    fail(name, line_place(c.line), "the declared mesh needs more than the memory limit of " +
+                                       std::to_string(budget.limit()) + " bytes");
+}
 
-  Mesh mesh;
-  reserve_mesh(mesh, static_cast<size_t>(nv), static_cast<size_t>(nf), 3 * static_cast<size_t>(nf), static_cast<size_t>(nf));
+/// nv vertex lines: positions, and the COFF colors scaled to [0,1] (see the file comment).
+void read_vertices(LineReader& lines, int64_t nv, const Layout& l, Mesh& mesh, const std::string& name) {
   std::vector<Vec3> colors;
-  if (colored) reserve_large(colors, static_cast<size_t>(nv));
+  if (l.colored) reserve_large(colors, static_cast<size_t>(nv));
   double max_color = 0.0;
   bool decimal_colors = false;
-  const int base = 3 + (normals ? 3 : 0);
+  const int base = 3 + (l.normals ? 3 : 0);
+  std::string_view line, rest, tok;
   for (int64_t i = 0; i < nv; ++i) {
     if (!next_content(lines, line))
       fail(name, line_place(lines.line_number()), "unexpected end of file: " + std::to_string(i) + " of " +
@@ -117,8 +134,8 @@ Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(v[k])) fail(name, line_place(ln), "non-finite vertex coordinate " + quote(toks[k]));
     mesh.positions.emplace_back(v[0], v[1], v[2]);
-    if (colored) {
-      const int k = n - base - (texcoords ? 2 : 0);
+    if (l.colored) {
+      const int k = n - base - (l.texcoords ? 2 : 0);
       if (k != 3 && k != 4) fail(name, line_place(ln), "a COFF vertex needs 3 or 4 color values, found " + std::to_string(std::max(k, 0)));
       for (int c = base; c < base + 3; ++c) {
         if (!std::isfinite(v[c])) fail(name, line_place(ln), "non-finite color " + quote(toks[c]));
@@ -128,8 +145,17 @@ Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions
       colors.emplace_back(v[base], v[base + 1], v[base + 2]);
     }
   }
+  if (l.colored && nv > 0) {
+    const double scale = (max_color > 1.0 || !decimal_colors) ? 1.0 / 255.0 : 1.0;
+    for (Vec3& c : colors) c = (c * scale).cwiseMax(0.0).cwiseMin(1.0);
+    mesh.colors = std::move(colors);
+  }
+}
 
+/// nf face lines: n i0 ... in-1 (face colors ignored).
+void read_faces(LineReader& lines, int64_t nf, int64_t nv, MemoryBudget& budget, Mesh& mesh, const std::string& name) {
   std::vector<int> ids;
+  std::string_view line, rest, tok;
   for (int64_t f = 0; f < nf; ++f) {
     if (!next_content(lines, line))
       fail(name, line_place(lines.line_number()), "unexpected end of file: " + std::to_string(f) + " of " +
@@ -157,11 +183,23 @@ Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions
       fail(name, line_place(ln), "too many face vertices");
     mesh.add_face(ids.data(), static_cast<int>(ids.size()));
   }
-  if (colored && nv > 0) {
-    const double scale = (max_color > 1.0 || !decimal_colors) ? 1.0 / 255.0 : 1.0;
-    for (Vec3& c : colors) c = (c * scale).cwiseMax(0.0).cwiseMin(1.0);
-    mesh.colors = std::move(colors);
-  }
+}
+
+}  // namespace
+
+Mesh read_off(std::string_view bytes, const std::string& name, const ReadOptions& options) {
+  LineReader lines(bytes.data(), bytes.data() + bytes.size());
+  std::string_view line, rest;
+  if (!next_content(lines, line)) fail(name, "header", "no OFF header or counts");
+  const Layout layout = parse_keyword(lines, line, rest, name);
+  const Counts counts = parse_counts(lines, rest, name);
+  MemoryBudget budget(options.max_memory_bytes, bytes.size());
+  check_counts(counts, static_cast<uint64_t>(bytes.data() + bytes.size() - lines.position()), layout.colored, budget, name);
+  Mesh mesh;
+  const auto nv = static_cast<size_t>(counts.vertices), nf = static_cast<size_t>(counts.faces);
+  reserve_mesh(mesh, nv, nf, 3 * nf, nf);
+  read_vertices(lines, counts.vertices, layout, mesh, name);
+  read_faces(lines, counts.faces, counts.vertices, budget, mesh, name);
   return mesh;
 }
 

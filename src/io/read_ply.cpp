@@ -145,10 +145,38 @@ class DataCursor {
 /// An integral value in [lo, hi], or false (NaN and fractions fail).
 bool integral_in(double v, double lo, double hi) { return v >= lo && v <= hi && v == std::floor(v); }
 
-}  // namespace
+/// The header: format and elements, checked line by line.
+struct Header {
+  Format format = Format::Ascii;
+  std::vector<Element> elements;
+  const char* data = nullptr;  ///< first byte after end_header
+};
 
-Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions& options) {
-  // ---------------------------------------------------------------- header
+Property parse_property(std::string_view rest, const std::string& name, const std::string& place) {
+  Property p;
+  std::string_view t1, tok;
+  if (!next_token(rest, t1)) fail(name, place, "'property' needs a type and a name");
+  if (t1 == "list") {
+    std::string_view ct, it;
+    if (!next_token(rest, ct) || !next_token(rest, it)) fail(name, place, "'property list' needs two types and a name");
+    auto c = parse_type(ct), i = parse_type(it);
+    if (!c) fail(name, place, "unknown property type " + quote(ct));
+    if (!i) fail(name, place, "unknown property type " + quote(it));
+    p.is_list = true;
+    p.count_type = *c;
+    p.type = *i;
+  } else {
+    auto t = parse_type(t1);
+    if (!t) fail(name, place, "unknown property type " + quote(t1));
+    p.type = *t;
+  }
+  std::string_view pn;
+  if (!next_token(rest, pn)) fail(name, place, "a property without a name");
+  p.name = std::string(pn);
+  return p;
+}
+
+Header parse_header(std::string_view bytes, const std::string& name) {
   LineReader lines(bytes.data(), bytes.data() + bytes.size());
   std::string_view line, tok;
   {
@@ -157,7 +185,7 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
       fail(name, "header", "not a PLY file (the first line is not 'ply')");
   }
   std::optional<Format> format;
-  std::vector<Element> elements;
+  Header h;
   std::unordered_set<std::string> element_names;  // a set: hostile headers may declare 10^5 elements
   bool ended = false;
   while (lines.next(line)) {
@@ -188,63 +216,57 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
       e.count = static_cast<uint64_t>(c);
       e.header_line = ln;
       if (!element_names.insert(e.name).second) fail(name, place, "element '" + e.name + "' declared twice");
-      elements.push_back(std::move(e));
+      h.elements.push_back(std::move(e));
     } else if (tok == "property") {
-      if (elements.empty()) fail(name, place, "a property before any element");
-      Property p;
-      std::string_view t1;
-      if (!next_token(rest, t1)) fail(name, place, "'property' needs a type and a name");
-      if (t1 == "list") {
-        std::string_view ct, it;
-        if (!next_token(rest, ct) || !next_token(rest, it)) fail(name, place, "'property list' needs two types and a name");
-        auto c = parse_type(ct), i = parse_type(it);
-        if (!c) fail(name, place, "unknown property type " + quote(ct));
-        if (!i) fail(name, place, "unknown property type " + quote(it));
-        p.is_list = true;
-        p.count_type = *c;
-        p.type = *i;
-      } else {
-        auto t = parse_type(t1);
-        if (!t) fail(name, place, "unknown property type " + quote(t1));
-        p.type = *t;
-      }
-      std::string_view pn;
-      if (!next_token(rest, pn)) fail(name, place, "a property without a name");
-      p.name = std::string(pn);
-      elements.back().properties.push_back(std::move(p));
+      if (h.elements.empty()) fail(name, place, "a property before any element");
+      h.elements.back().properties.push_back(parse_property(rest, name, place));
     } else {
       fail(name, place, "unknown header keyword " + quote(tok));
     }
   }
   if (!ended) fail(name, "header", "no 'end_header' line (truncated or not a PLY file)");
   if (!format) fail(name, "header", "no 'format' line");
-  const bool ascii = *format == Format::Ascii;
-  const char* data = lines.position();
-  const uint64_t data_bytes = static_cast<uint64_t>(bytes.data() + bytes.size() - data);
+  h.format = *format;
+  h.data = lines.position();
+  return h;
+}
 
-  // Which elements and properties carry the mesh.
-  const Element* vertex = nullptr;
+/// Which element and properties carry the vertices (colors: -1 unless all three are scalars).
+struct VertexLayout {
+  const Element* element = nullptr;
   int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1;
-  for (const Element& e : elements) {
-    if (e.name != "vertex") continue;
-    vertex = &e;
-    ix = e.find("x"), iy = e.find("y"), iz = e.find("z");
-    const std::string place = "header line " + std::to_string(e.header_line);
-    if (ix < 0 || iy < 0 || iz < 0) fail(name, place, "element 'vertex' lacks a property x, y or z");
-    for (int i : {ix, iy, iz})
-      if (e.properties[i].is_list) fail(name, place, "vertex coordinate '" + e.properties[i].name + "' is a list");
-    ir = e.find("red", "r", "diffuse_red"), ig = e.find("green", "g", "diffuse_green"), ib = e.find("blue", "b", "diffuse_blue");
-    if (ir < 0 || ig < 0 || ib < 0 || e.properties[ir].is_list || e.properties[ig].is_list || e.properties[ib].is_list)
-      ir = ig = ib = -1;
-  }
-  if (!vertex) fail(name, "header", "no element 'vertex'");
-  if (vertex->count > static_cast<uint64_t>(std::numeric_limits<int>::max()))
-    fail(name, "header line " + std::to_string(vertex->header_line), "vertex count " + std::to_string(vertex->count) + " is too large");
-  const int nv = static_cast<int>(vertex->count);
+  int count = 0;
+};
 
-  // Counts against the file size (before allocating anything) and the memory limit.
+VertexLayout vertex_layout(const Header& h, const std::string& name) {
+  VertexLayout l;
+  for (const Element& e : h.elements) {
+    if (e.name != "vertex") continue;
+    l.element = &e;
+    l.ix = e.find("x"), l.iy = e.find("y"), l.iz = e.find("z");
+    const std::string place = "header line " + std::to_string(e.header_line);
+    if (l.ix < 0 || l.iy < 0 || l.iz < 0) fail(name, place, "element 'vertex' lacks a property x, y or z");
+    for (int i : {l.ix, l.iy, l.iz})
+      if (e.properties[i].is_list) fail(name, place, "vertex coordinate '" + e.properties[i].name + "' is a list");
+    l.ir = e.find("red", "r", "diffuse_red"), l.ig = e.find("green", "g", "diffuse_green"), l.ib = e.find("blue", "b", "diffuse_blue");
+    if (l.ir < 0 || l.ig < 0 || l.ib < 0 || e.properties[l.ir].is_list || e.properties[l.ig].is_list ||
+        e.properties[l.ib].is_list)
+      l.ir = l.ig = l.ib = -1;
+  }
+  if (!l.element) fail(name, "header", "no element 'vertex'");
+  if (l.element->count > static_cast<uint64_t>(std::numeric_limits<int>::max()))
+    fail(name, "header line " + std::to_string(l.element->header_line),
+         "vertex count " + std::to_string(l.element->count) + " is too large");
+  l.count = static_cast<int>(l.element->count);
+  return l;
+}
+
+/// Checks every element's count against the data size, before anything is allocated; returns
+/// the number of faces declared.
+uint64_t check_counts(const Header& h, uint64_t data_bytes, const std::string& name) {
   uint64_t min_total = 0, faces_declared = 0;
-  for (const Element& e : elements) {
+  const bool ascii = h.format == Format::Ascii;
+  for (const Element& e : h.elements) {
     uint64_t need = 0;
     const uint64_t per = std::max<uint64_t>(e.min_bytes(ascii), 1);
     if (!checked_mul(e.count, per, need) || need > data_bytes + 1 || (min_total += need) > data_bytes + 1)
@@ -255,132 +277,171 @@ Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions
   }
   if (faces_declared > static_cast<uint64_t>(std::numeric_limits<int>::max()))
     fail(name, "header", "face count " + std::to_string(faces_declared) + " is too large");
-  MemoryBudget budget(options.max_memory_bytes, bytes.size());
-  const size_t vertex_bytes = kBytesPerVertex + (ir >= 0 ? kBytesPerColor : 0);
-  if (!budget.charge(static_cast<size_t>(nv) * vertex_bytes) ||
-      !budget.charge(static_cast<size_t>(faces_declared) * face_bytes(3)))
-    fail(name, "header", "the declared mesh needs more than the memory limit of " + std::to_string(budget.limit()) + " bytes");
+  return faces_declared;
+}
 
-  // ---------------------------------------------------------------- data
-  Mesh mesh;
-  reserve_mesh(mesh, static_cast<size_t>(nv), static_cast<size_t>(faces_declared), 3 * static_cast<size_t>(faces_declared),
-               static_cast<size_t>(faces_declared));
-  mesh.positions.resize(static_cast<size_t>(nv), Vec3::Zero());
-  std::vector<Vec3> colors;
-  if (ir >= 0) {
-    reserve_large(colors, static_cast<size_t>(nv));
-    colors.resize(static_cast<size_t>(nv), Vec3::Zero());
+/// Reads the elements' data into a mesh (reserved from the header's counts).
+class DataReader {
+ public:
+  DataReader(const Header& h, const VertexLayout& layout, std::string_view bytes, const std::string& name,
+             MemoryBudget& budget, Mesh& mesh, std::vector<Vec3>& colors)
+      : layout_(layout), name_(name), budget_(budget), mesh_(mesh), colors_(colors),
+        in_(h.data, bytes.data() + bytes.size(), h.format, name) {
+    if (layout.ir >= 0) colors_are_float_ = is_float(layout.element->properties[layout.ir].type);
   }
-  bool colors_are_float = false;
-  if (ir >= 0) colors_are_float = is_float(vertex->properties[ir].type);
-  mesh.face_offsets.push_back(0);
-  // Faces charged at three corners up front; larger polygons charge the rest as they come.
-  const auto too_big = [&](const std::string& place) {
-    fail(name, place, "the mesh needs more than the memory limit of " + std::to_string(budget.limit()) + " bytes");
-  };
 
-  DataCursor in(data, bytes.data() + bytes.size(), *format, name);
-  std::vector<int> ids;
-  for (const Element& e : elements) {
+  void read(const Element& e) {
     uint64_t index = 0;
     const auto where = [&] { return element_place(e.name, index); };
-    const bool is_vertex = &e == vertex;
+    const bool is_vertex = &e == layout_.element;
     const bool is_face = e.name == "face";
     const bool is_strips = e.name == "tristrips";
     int ilist = -1;
     if (is_face || is_strips) {
       ilist = e.find("vertex_indices", "vertex_index");
       if (ilist < 0 || !e.properties[ilist].is_list)
-        fail(name, "header line " + std::to_string(e.header_line), "element '" + e.name + "' has no list 'vertex_indices'");
+        fail(name_, "header line " + std::to_string(e.header_line), "element '" + e.name + "' has no list 'vertex_indices'");
     }
+    const VertexLayout& l = layout_;
     for (index = 0; index < e.count; ++index) {
       double xyz[3] = {0, 0, 0}, rgb[3] = {0, 0, 0};
       for (int k = 0; k < static_cast<int>(e.properties.size()); ++k) {
         const Property& p = e.properties[k];
         if (p.is_list) {
-          const double c = in.read(p.count_type, where);
-          if (!integral_in(c, 0, 4294967295.0)) fail(name, where(), "bad list length " + number(c));
+          const double c = in_.read(p.count_type, where);
+          if (!integral_in(c, 0, 4294967295.0)) fail(name_, where(), "bad list length " + number(c));
           const uint64_t n = static_cast<uint64_t>(c);
-          if (k != ilist) {
-            in.skip(p.type, n, where);
-            continue;
-          }
-          if (is_face) {
-            if (n < 3) fail(name, where(), "a face needs at least 3 vertices, found " + std::to_string(n));
-            if (n > static_cast<uint64_t>(nv))
-              fail(name, where(), "a face of " + std::to_string(n) + " vertices in a mesh of " + std::to_string(nv));
-            if (n > in.remaining()) fail(name, where(), "unexpected end of file (truncated data)");
-            if (n > 3 && !budget.charge(face_bytes(n) - face_bytes(3))) too_big(where());
-            ids.resize(n);
-            for (uint64_t j = 0; j < n; ++j) {
-              const double v = in.read(p.type, where);
-              if (!integral_in(v, 0, nv - 1.0))
-                fail(name, where(), "vertex index " + number(v) + " out of range (" + std::to_string(nv) + " vertices)");
-              ids[j] = static_cast<int>(v);
-            }
-            if (mesh.face_vertices.size() + n >= static_cast<size_t>(std::numeric_limits<int>::max()))
-              fail(name, where(), "too many face vertices");
-            mesh.add_face(ids.data(), static_cast<int>(n));
-          } else {
-            // Triangle strips: triangle i of a strip is (s_i, s_i+1, s_i+2), with the first two
-            // swapped for odd i to keep one winding; -1 restarts; degenerate triangles are the
-            // strip's glue and are dropped. Each triangle becomes one input face.
-            if (n > in.remaining()) fail(name, where(), "unexpected end of file (truncated data)");
-            // At most n - 2 triangles: reserve them (bounded by the bytes checked above), since
-            // growing four arrays step by step costs more than the parsing.
-            if (n > 2 && budget.used() + (n - 2) * face_bytes(3) <= budget.limit()) {
-              const size_t t = mesh.triangles.size() + static_cast<size_t>(n - 2);
-              reserve_mesh(mesh, 0, t, 3 * t, t);
-            }
-            int window[2] = {-1, -1};
-            uint64_t run = 0;  // vertices in the current strip
-            for (uint64_t j = 0; j < n; ++j) {
-              const double v = in.read(p.type, where);
-              if (v == -1.0) {
-                run = 0;
-                continue;
-              }
-              if (!integral_in(v, 0, nv - 1.0))
-                fail(name, where(), "strip vertex index " + number(v) + " out of range (" + std::to_string(nv) + " vertices)");
-              const int c = static_cast<int>(v);
-              if (run >= 2) {
-                const int a = (run % 2 == 0) ? window[0] : window[1];
-                const int b = (run % 2 == 0) ? window[1] : window[0];
-                if (a != b && b != c && a != c) {
-                  if (!budget.charge(face_bytes(3))) too_big(where());
-                  if (mesh.face_vertices.size() + 3 >= static_cast<size_t>(std::numeric_limits<int>::max()))
-                    fail(name, where(), "too many faces");
-                  const int tri[3] = {a, b, c};
-                  mesh.add_face(tri, 3);
-                }
-              }
-              window[0] = window[1];
-              window[1] = c;
-              ++run;
-            }
-          }
+          if (k != ilist) in_.skip(p.type, n, where);
+          else if (is_face) face(p.type, n, where);
+          else strip(p.type, n, where);
           continue;
         }
-        const double v = in.read(p.type, where);
+        const double v = in_.read(p.type, where);
         if (!is_vertex) continue;
-        if (k == ix || k == iy || k == iz) {
-          if (!std::isfinite(v)) fail(name, where(), "non-finite coordinate " + p.name + " = " + number(v));
-          xyz[k == ix ? 0 : (k == iy ? 1 : 2)] = v;
-        } else if (k == ir || k == ig || k == ib) {
-          if (std::isnan(v)) fail(name, where(), "color " + p.name + " is NaN");
-          rgb[k == ir ? 0 : (k == ig ? 1 : 2)] = v;
+        if (k == l.ix || k == l.iy || k == l.iz) {
+          if (!std::isfinite(v)) fail(name_, where(), "non-finite coordinate " + p.name + " = " + number(v));
+          xyz[k == l.ix ? 0 : (k == l.iy ? 1 : 2)] = v;
+        } else if (k == l.ir || k == l.ig || k == l.ib) {
+          if (std::isnan(v)) fail(name_, where(), "color " + p.name + " is NaN");
+          rgb[k == l.ir ? 0 : (k == l.ig ? 1 : 2)] = v;
         }
       }
       if (is_vertex) {
-        mesh.positions[index] = Vec3(xyz[0], xyz[1], xyz[2]);
-        if (ir >= 0) {
+        mesh_.positions[index] = Vec3(xyz[0], xyz[1], xyz[2]);
+        if (l.ir >= 0) {
           const Vec3 c(rgb[0], rgb[1], rgb[2]);
-          colors[index] = (colors_are_float ? c : c / 255.0).cwiseMax(0.0).cwiseMin(1.0);
+          colors_[index] = (colors_are_float_ ? c : c / 255.0).cwiseMax(0.0).cwiseMin(1.0);
         }
       }
     }
   }
-  if (ir >= 0) mesh.colors = std::move(colors);
+
+ private:
+  template <typename Where>
+  void too_big(const Where& where) {
+    fail(name_, where(), "the mesh needs more than the memory limit of " + std::to_string(budget_.limit()) + " bytes");
+  }
+
+  /// One polygon of a `face` element's list.
+  template <typename Where>
+  void face(Type type, uint64_t n, const Where& where) {
+    const int nv = layout_.count;
+    if (n < 3) fail(name_, where(), "a face needs at least 3 vertices, found " + std::to_string(n));
+    if (n > static_cast<uint64_t>(nv))
+      fail(name_, where(), "a face of " + std::to_string(n) + " vertices in a mesh of " + std::to_string(nv));
+    if (n > in_.remaining()) fail(name_, where(), "unexpected end of file (truncated data)");
+    // Faces are charged at three corners up front; larger polygons charge the rest as they come.
+    if (n > 3 && !budget_.charge(face_bytes(n) - face_bytes(3))) too_big(where);
+    ids_.resize(n);
+    for (uint64_t j = 0; j < n; ++j) {
+      const double v = in_.read(type, where);
+      if (!integral_in(v, 0, nv - 1.0))
+        fail(name_, where(), "vertex index " + number(v) + " out of range (" + std::to_string(nv) + " vertices)");
+      ids_[j] = static_cast<int>(v);
+    }
+    if (mesh_.face_vertices.size() + n >= static_cast<size_t>(std::numeric_limits<int>::max()))
+      fail(name_, where(), "too many face vertices");
+    mesh_.add_face(ids_.data(), static_cast<int>(n));
+  }
+
+  /// Triangle strips: triangle i of a strip is (s_i, s_i+1, s_i+2), with the first two swapped
+  /// for odd i to keep one winding; -1 restarts; degenerate triangles are the strip's glue and
+  /// are dropped. Each triangle becomes one input face.
+  template <typename Where>
+  void strip(Type type, uint64_t n, const Where& where) {
+    const int nv = layout_.count;
+    if (n > in_.remaining()) fail(name_, where(), "unexpected end of file (truncated data)");
+    // At most n - 2 triangles: reserve them (bounded by the bytes checked above), since
+    // growing four arrays step by step costs more than the parsing.
+    if (n > 2 && budget_.used() + (n - 2) * face_bytes(3) <= budget_.limit()) {
+      const size_t t = mesh_.triangles.size() + static_cast<size_t>(n - 2);
+      reserve_mesh(mesh_, 0, t, 3 * t, t);
+    }
+    int window[2] = {-1, -1};
+    uint64_t run = 0;  // vertices in the current strip
+    for (uint64_t j = 0; j < n; ++j) {
+      const double v = in_.read(type, where);
+      if (v == -1.0) {
+        run = 0;
+        continue;
+      }
+      if (!integral_in(v, 0, nv - 1.0))
+        fail(name_, where(), "strip vertex index " + number(v) + " out of range (" + std::to_string(nv) + " vertices)");
+      const int c = static_cast<int>(v);
+      if (run >= 2) {
+        const int a = (run % 2 == 0) ? window[0] : window[1];
+        const int b = (run % 2 == 0) ? window[1] : window[0];
+        if (a != b && b != c && a != c) {
+          if (!budget_.charge(face_bytes(3))) too_big(where);
+          if (mesh_.face_vertices.size() + 3 >= static_cast<size_t>(std::numeric_limits<int>::max()))
+            fail(name_, where(), "too many faces");
+          const int tri[3] = {a, b, c};
+          mesh_.add_face(tri, 3);
+        }
+      }
+      window[0] = window[1];
+      window[1] = c;
+      ++run;
+    }
+  }
+
+  const VertexLayout& layout_;
+  const std::string& name_;
+  MemoryBudget& budget_;
+  Mesh& mesh_;
+  std::vector<Vec3>& colors_;
+  DataCursor in_;
+  bool colors_are_float_ = false;
+  std::vector<int> ids_;
+};
+
+}  // namespace
+
+Mesh read_ply(std::string_view bytes, const std::string& name, const ReadOptions& options) {
+  const Header header = parse_header(bytes, name);
+  const VertexLayout layout = vertex_layout(header, name);
+  const int nv = layout.count;
+  const uint64_t data_bytes = static_cast<uint64_t>(bytes.data() + bytes.size() - header.data);
+  const uint64_t faces_declared = check_counts(header, data_bytes, name);
+  MemoryBudget budget(options.max_memory_bytes, bytes.size());
+  const size_t vertex_bytes = kBytesPerVertex + (layout.ir >= 0 ? kBytesPerColor : 0);
+  if (!budget.charge(static_cast<size_t>(nv) * vertex_bytes) ||
+      !budget.charge(static_cast<size_t>(faces_declared) * face_bytes(3)))
+    fail(name, "header", "the declared mesh needs more than the memory limit of " + std::to_string(budget.limit()) + " bytes");
+
+  Mesh mesh;
+  reserve_mesh(mesh, static_cast<size_t>(nv), static_cast<size_t>(faces_declared), 3 * static_cast<size_t>(faces_declared),
+               static_cast<size_t>(faces_declared));
+  mesh.positions.resize(static_cast<size_t>(nv), Vec3::Zero());
+  std::vector<Vec3> colors;
+  if (layout.ir >= 0) {
+    reserve_large(colors, static_cast<size_t>(nv));
+    colors.resize(static_cast<size_t>(nv), Vec3::Zero());
+  }
+  mesh.face_offsets.push_back(0);
+  DataReader reader(header, layout, bytes, name, budget, mesh, colors);
+  for (const Element& e : header.elements) reader.read(e);
+  if (layout.ir >= 0) mesh.colors = std::move(colors);
   return mesh;
 }
 

@@ -71,15 +71,20 @@ struct Colorizer::Impl {
     if (options.progress) options.progress(stage, f);
   }
 
-  WeightOptions weight_options() const {
-    WeightOptions w = options.weight_options;
-    w.mode = options.weights;
-    return w;
+  /// Runs f as a preprocessing stage: reports progress 0 and 1 under `stage` (none when null)
+  /// and returns the seconds it took.
+  template <class F>
+  double timed(const char* stage, F&& f) const {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (stage) progress(stage, 0);
+    f();
+    if (stage) progress(stage, 1);
+    return seconds_since(t0);
   }
 
   void compute_geometric() {
     geometric.clear();
-    switch (options.weight_options.geometric) {
+    switch (options.weights.geometric) {
       case GeometricWeight::None:
         break;
       case GeometricWeight::Cotan: {
@@ -103,7 +108,7 @@ struct Colorizer::Impl {
       const double p = options.penalty_power == 1.0 ? penalty[e] : std::pow(penalty[e], options.penalty_power);
       shat[e] = similarity[e] * (1.0 - options.penalty_strength * p);
     }
-    full_weights = propagation_weights(topo, shat, weight_options(),
+    full_weights = propagation_weights(topo, shat, options.weights,
                                        options.scale_from_unpenalized ? similarity : std::vector<double>{}, geometric);
   }
 
@@ -112,41 +117,31 @@ struct Colorizer::Impl {
     valleys = detected_valleys;
     valleys.resize(mesh.num_triangles(), 0);
     for (int t : feature_triangles) valleys[t] = 1;
-    auto t0 = std::chrono::steady_clock::now();
-    progress("field", 0);
-    if (!field_solver) {
-      // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
-      field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field,
-                                                              propagator ? propagator->ordering() : std::vector<int>{});
-    }
-    field = field_solver->solve(valleys).field;
-    // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
-    if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
-    else penalty.assign(topo.edges.size(), 0.0);
-    progress("field", 1);
-    timings.field = seconds_since(t0);
+    timings.field = timed("field", [&] {
+      if (!field_solver) {
+        // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
+        field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field,
+                                                                propagator ? propagator->ordering() : std::vector<int>{});
+      }
+      field = field_solver->solve(valleys).field;
+      // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
+      if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
+      else penalty.assign(topo.edges.size(), 0.0);
+    });
   }
 
   /// Curvature derivatives, valleys, field, penalties: everything Sec. 4 adds. before_field runs
   /// between the valleys and the field (preprocess() waits there for the ordering).
   void compute_full(const std::function<void()>& before_field = {}) {
-    auto t0 = std::chrono::steady_clock::now();
-    if (curvature.dcurv.size() != mesh.positions.size()) {
-      progress("curvature", 0);
-      curvature_derivatives(mesh, topo, curvature);
-      timings.curvature += seconds_since(t0);
-    }
-    t0 = std::chrono::steady_clock::now();
-    progress("valleys", 0);
-    detected_valleys = median_edge > 0 ? polychrome::valley_triangles(mesh, topo, curvature, median_edge, options.valleys)
-                                       : std::vector<char>(mesh.num_triangles(), 0);
-    progress("valleys", 1);
-    timings.valleys = seconds_since(t0);
+    if (curvature.dcurv.size() != mesh.positions.size())
+      timings.curvature += timed("curvature", [&] { curvature_derivatives(mesh, topo, curvature); });
+    timings.valleys = timed("valleys", [&] {
+      detected_valleys = median_edge > 0 ? polychrome::valley_triangles(mesh, topo, curvature, median_edge, options.valleys)
+                                         : std::vector<char>(mesh.num_triangles(), 0);
+    });
     if (before_field) before_field();
     compute_field_and_penalties();
-    t0 = std::chrono::steady_clock::now();
-    compute_full_weights();
-    timings.weights += seconds_since(t0);
+    timings.weights += timed(nullptr, [&] { compute_full_weights(); });
     full_ready = true;
   }
 
@@ -166,91 +161,88 @@ struct Colorizer::Impl {
     progress("factorization", 1);
   }
 
-  void preprocess() {
-    const auto start = std::chrono::steady_clock::now();
-    const int nv = mesh.num_vertices();
-    const bool full = options.method == Method::Full;
-    // The symbolic analysis of the propagation system (METIS, single-threaded, ~1 s at 200K
-    // vertices) needs only the mesh's edges: run it beside the stages below, and the field's
-    // analysis after it.
-    std::unique_ptr<LabelPropagator> analyzed;
-    std::exception_ptr analysis_error;
-    std::thread analysis;
-    struct Joiner {
-      std::thread& t;
-      ~Joiner() {
-        if (t.joinable()) t.join();
+  /// The symbolic analysis of the propagation system (METIS, single-threaded, about a second at
+  /// 200K vertices) needs only the mesh's edges: preprocess() runs it in `thread` beside its
+  /// stages, then the field's analysis (Sec. 4.2, same pattern, same order) after it.
+  struct Analysis {
+    std::unique_ptr<LabelPropagator> propagator;
+    std::exception_ptr error;
+    std::thread thread;
+    ~Analysis() {
+      if (thread.joinable()) thread.join();
+    }
+    void wait() {
+      if (thread.joinable()) thread.join();
+      if (error) std::rethrow_exception(error);
+    }
+  };
+
+  void start_analysis(Analysis& a, bool full) {
+    if (options.weights.mode == WeightMode::Literal || mesh.num_vertices() == 0) return;
+    a.thread = std::thread([this, &a, full] {
+      try {
+        PropagationWeights uniform;
+        uniform.edge.assign(topo.edges.size(), 1.0);
+        a.propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), std::move(uniform), options.solver);
+        if (full) field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field, a.propagator->ordering());
+      } catch (...) {
+        a.error = std::current_exception();
       }
-    } joiner{analysis};
-    if (options.weights != WeightMode::Literal && nv > 0)
-      analysis = std::thread([&] {
-        try {
-          PropagationWeights uniform;
-          uniform.edge.assign(topo.edges.size(), 1.0);
-          analyzed = std::make_unique<LabelPropagator>(topo, nv, std::move(uniform), options.solver);
-          // The field's system (Sec. 4.2) has the same pattern: analyzed with the same order, here.
-          if (full) field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field, analyzed->ordering());
-        } catch (...) {
-          analysis_error = std::current_exception();
-        }
-      });
-    // Curvature.
-    auto t0 = std::chrono::steady_clock::now();
-    progress("curvature", 0);
+    });
+  }
+
+  /// Normals, principal curvatures (with derivatives for Full), H, edge statistics.
+  void compute_curvature(bool derivatives) {
     normals = vertex_normals(mesh, topo);
     CurvatureOptions co;
-    co.derivatives = full;
+    co.derivatives = derivatives;
     curvature = principal_curvatures(mesh, topo, normals, co);
     H = polychrome::mean_curvature(curvature);
     median_edge = median_edge_length(mesh, topo);
     min_edge = min_edge_length(mesh, topo);
-    progress("curvature", 1);
-    timings.curvature = seconds_since(t0);
-    // Descriptors (Sec. 3.1).
-    t0 = std::chrono::steady_clock::now();
-    progress("descriptors", 0);
+  }
+
+  /// Spin descriptors (Sec. 3.1) → diffusion distances → similarities s (Eq. 1, 2).
+  void compute_similarity() {
     std::vector<SpinImage> spin;
-    if (median_edge > 0) spin = spin_descriptors(mesh.positions, normals, H, median_edge, options.spin);
-    else spin.assign(nv, SpinImage{});  // no edge of positive length: every descriptor alike
-    progress("descriptors", 1);
-    timings.descriptors = seconds_since(t0);
-    // Diffusion distances and similarities (Eq. 1, 2).
-    t0 = std::chrono::steady_clock::now();
-    progress("distances", 0);
-    {
+    timings.descriptors = timed("descriptors", [&] {
+      if (median_edge > 0) spin = spin_descriptors(mesh.positions, normals, H, median_edge, options.spin);
+      else spin.assign(mesh.num_vertices(), SpinImage{});  // no edge of positive length: every descriptor alike
+    });
+    timings.distances = timed("distances", [&] {
       std::vector<DiffusionPyramid> pyr = diffusion_pyramids(spin);
       spin.clear();
       spin.shrink_to_fit();
       similarity = edge_similarity(edge_diffusion_distances(topo, pyr));
-    }
-    progress("distances", 1);
-    timings.distances = seconds_since(t0);
-    // Weights (both methods keep theirs).
-    t0 = std::chrono::steady_clock::now();
+    });
+  }
+
+  void compute_basic_weights() {
     compute_geometric();
-    basic_weights = propagation_weights(topo, similarity, weight_options(), {}, geometric);
+    basic_weights = propagation_weights(topo, similarity, options.weights, {}, geometric);
     penalty.assign(topo.edges.size(), 0.0);
-    field.assign(nv, Vec3::Zero());
+    field.assign(mesh.num_vertices(), Vec3::Zero());
     valleys.assign(mesh.num_triangles(), 0);
-    timings.weights = seconds_since(t0);
-    // The field (Sec. 4.2) is analyzed in that thread: it waits for it.
-    if (full)
-      compute_full([&] {
-        if (analysis.joinable()) analysis.join();
-        if (analysis_error) std::rethrow_exception(analysis_error);
-      });
-    t0 = std::chrono::steady_clock::now();
-    progress("weights", 0);
-    if (analysis.joinable()) analysis.join();
-    if (analysis_error) std::rethrow_exception(analysis_error);
-    if (analyzed) {
-      propagator = std::move(analyzed);
-      propagator->set_weights(weights_for(options.method));
-      active = options.method;
-    }
-    activate(options.method);
-    progress("weights", 1);
-    timings.weights += seconds_since(t0);
+  }
+
+  void preprocess() {
+    const auto start = std::chrono::steady_clock::now();
+    const bool full = options.method == Method::Full;
+    Analysis analysis;
+    start_analysis(analysis, full);
+    timings.curvature = timed("curvature", [&] { compute_curvature(full); });
+    compute_similarity();
+    timings.weights = timed(nullptr, [&] { compute_basic_weights(); });  // both methods keep theirs
+    if (full) compute_full([&] { analysis.wait(); });  // the field is analyzed in that thread
+    timings.weights += timed("weights", [&] {
+      analysis.wait();
+      if (analysis.propagator) {
+        propagator = std::move(analysis.propagator);
+        propagator->set_weights(weights_for(options.method));
+        active = options.method;
+      }
+      activate(options.method);
+    });
     prefactor();
     timings.total = seconds_since(start);
   }
@@ -299,27 +291,6 @@ struct Colorizer::Impl {
 };
 
 Colorizer::Colorizer() : impl_(std::make_unique<Impl>()) {}
-
-namespace {
-
-/// Rejects option values outside their meaning (before any work is done).
-void check_options(const ColorizerOptions& o) {
-  auto bad = [](const std::string& field, const std::string& problem) { throw InputError(kWhere, "options." + field, problem); };
-  if (!(o.penalty_strength >= 0 && o.penalty_strength <= 1)) bad("penalty_strength", "must be in [0, 1]");
-  if (!(o.weight_options.global_scale > 0 && std::isfinite(o.weight_options.global_scale)))
-    bad("weight_options.global_scale", "must be positive and finite");
-  if (!(o.weight_options.min_weight >= 0 && o.weight_options.min_weight < 1)) bad("weight_options.min_weight", "must be in [0, 1)");
-  if (!(o.weight_options.sigma_floor >= 0 && std::isfinite(o.weight_options.sigma_floor)))
-    bad("weight_options.sigma_floor", "must be >= 0 and finite");
-  if (!(o.spin.bin_width_scale > 0 && std::isfinite(o.spin.bin_width_scale))) bad("spin.bin_width_scale", "must be positive and finite");
-  if (!(o.spin.support_angle_deg > 0 && o.spin.support_angle_deg <= 180)) bad("spin.support_angle_deg", "must be in (0, 180]");
-  if (o.solver.max_incremental_rows < 0) bad("solver.max_incremental_rows", "must be >= 0");
-  if (!(o.penalty_power > 0 && std::isfinite(o.penalty_power))) bad("penalty_power", "must be positive and finite");
-  if (!(o.weight_options.global_power > 0 && std::isfinite(o.weight_options.global_power)))
-    bad("weight_options.global_power", "must be positive and finite");
-}
-
-}  // namespace
 
 Colorizer::Colorizer(const Mesh& mesh, const ColorizerOptions& options) : impl_(std::make_unique<Impl>()) {
   check_options(options);
@@ -424,7 +395,7 @@ const std::vector<Vec3>& Colorizer::field() const { return impl_->field; }
 namespace {
 
 constexpr char kMagic[8] = {'P', 'C', 'H', 'R', 'P', 'R', 'E', '\0'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the options hash covers valleys and field too
 
 template <class T>
 void put(std::ostream& o, const T& x) {
@@ -457,27 +428,6 @@ std::vector<T> get_vec(std::istream& in, std::initializer_list<uint64_t> allowed
   return v;
 }
 
-uint64_t mix(uint64_t h, uint64_t v) {
-  h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-  return h;
-}
-uint64_t mix_double(uint64_t h, double d) {
-  uint64_t b;
-  std::memcpy(&b, &d, sizeof b);
-  return mix(h, b);
-}
-
-
-/// The descriptor options that change the saved similarities. Valley and field options are not
-/// checked here: a cache must key its entries by the options too (cache.h).
-uint64_t fingerprint(const ColorizerOptions& o) {
-  uint64_t h = 0x5eed;
-  h = mix_double(h, o.spin.bin_width_scale);
-  h = mix_double(h, o.spin.support_angle_deg);
-  h = mix(h, o.spin.bilinear);
-  return h;
-}
-
 }  // namespace
 
 void Colorizer::save_preprocessed(std::ostream& out) const {
@@ -488,7 +438,7 @@ void Colorizer::save_preprocessed(std::ostream& out) const {
   put<uint64_t>(out, s.mesh.positions.size());
   put<uint64_t>(out, s.topo.edges.size());
   put<uint64_t>(out, s.mesh.triangles.size());
-  put<uint64_t>(out, fingerprint(s.options));
+  put<uint64_t>(out, preprocess_options_hash(s.options));
   put<uint8_t>(out, s.full_ready);
   put(out, s.timings);
   put_vec(out, s.normals);
@@ -528,8 +478,8 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
     throw InputError(kWhere, "preprocessed state", "computed for another mesh (content hash differs)");
   if (get<uint64_t>(in) != nv || get<uint64_t>(in) != ne || get<uint64_t>(in) != nt)
     throw InputError(kWhere, "preprocessed state", "sizes do not match the mesh");
-  if (get<uint64_t>(in) != fingerprint(options))
-    throw InputError(kWhere, "preprocessed state", "computed with other descriptor options");
+  if (get<uint64_t>(in) != preprocess_options_hash(options))
+    throw InputError(kWhere, "preprocessed state", "computed with other descriptor, valley or field options");
   s.full_ready = get<uint8_t>(in) != 0;
   s.timings = get<PreprocessTimings>(in);
   s.normals = get_vec<Vec3>(in, {nv}, "normals");
@@ -559,7 +509,7 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   s.locator = std::make_unique<SurfaceLocator>(s.mesh);
   // Weights from the options given now; the saved order skips the ordering step.
   s.compute_geometric();
-  s.basic_weights = propagation_weights(s.topo, s.similarity, s.weight_options(), {}, s.geometric);
+  s.basic_weights = propagation_weights(s.topo, s.similarity, s.options.weights, {}, s.geometric);
   if (s.full_ready) s.compute_full_weights();
   if (options.method == Method::Full && !s.full_ready) s.compute_full();
   if (!order.empty() && order.size() == nv) {

@@ -226,7 +226,7 @@ TEST(Colorizer, PrefactoredFirstSolveAndRebase) {
 TEST(Colorizer, LiteralWeightsRunOrFailWithSolverError) {
   Mesh m = bumpy_sphere(3);
   ColorizerOptions o = basic();
-  o.weights = WeightMode::Literal;
+  o.weights.mode = WeightMode::Literal;
   Colorizer c(m, o);
   Scribbles s;
   s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
@@ -312,7 +312,7 @@ TEST(Colorizer, RejectsMeaninglessOptions) {
   o.penalty_strength = 1.5;
   EXPECT_THROW(Colorizer(m, o), InputError);
   o = ColorizerOptions{};
-  o.weight_options.global_scale = 0;
+  o.weights.global_scale = 0;
   EXPECT_THROW(Colorizer(m, o), InputError);
   o = ColorizerOptions{};
   o.spin.bin_width_scale = -1;

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/scribble_constraints.h"
 #include "polychrome/topology.h"
 #include "test_support.h"
 

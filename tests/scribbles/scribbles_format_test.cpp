@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "polychrome/error.h"
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/scribbles_format.h"
 #include "test_support.h"
 
 using namespace polychrome;

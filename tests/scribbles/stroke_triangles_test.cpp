@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/stroke_triangles.h"
 #include "polychrome/topology.h"
 #include "test_support.h"
 

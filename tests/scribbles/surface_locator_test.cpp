@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/surface_locator.h"
 #include "test_support.h"
 
 using namespace polychrome;

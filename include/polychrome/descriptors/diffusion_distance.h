@@ -1,5 +1,5 @@
 // polychrome — the diffusion distance between two spin images (Ling & Okada 2006; Eq. 1,
-// algorithm notes §3).
+// docs/algorithm.md §3).
 #pragma once
 
 #include <array>
@@ -23,7 +23,7 @@ double diffusion_distance(const SpinImage& a, const SpinImage& b);
 
 /// The same layers applied to one histogram: [h (64), layer 1 (16), layer 2 (4), layer 3 (1)].
 /// Every step is linear, so D(h_i, h_j) = ‖pyramid(h_i) − pyramid(h_j)‖₁ (the 85-value
-/// speed-up of notes §3).
+/// speed-up of docs/algorithm.md §3).
 DiffusionPyramid diffusion_pyramid(const SpinImage& h);
 /// #V pyramids (TBB-parallel).
 std::vector<DiffusionPyramid> diffusion_pyramids(const std::vector<SpinImage>& descriptors);

@@ -1,5 +1,5 @@
 // polychrome — the vertex descriptor of Sec. 3.1: a spin image (Johnson & Hebert 1999) whose
-// bins sum mean-curvature differences instead of counting vertices (algorithm notes §4).
+// bins sum mean-curvature differences instead of counting vertices (docs/algorithm.md §4).
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // polychrome — the faces valleys pass through (Sec. 4.2, after Ohtake, Belyaev & Seidel 2004,
-// with the face test of rtsc draw_face_ridges; algorithm notes §2).
+// with the face test of rtsc draw_face_ridges; docs/algorithm.md §2).
 #pragma once
 
 #include <vector>
@@ -11,19 +11,18 @@
 namespace polychrome {
 
 struct ValleyOptions {
-  double threshold = 0.1;         ///< strength τ = threshold / median edge (rtsc rv_thresh / feature_size)
+  /// strength τ = threshold / median edge (rtsc rv_thresh / feature_size). 0.2 measured best on the
+  /// PSB dev set (rtsc uses 0.1): fewer weak valleys cutting regions apart (README, "Quality, measured").
+  double threshold = 0.2;
   bool extremum_test = true;      ///< keep a crossing only where |k1| has a maximum along d1 (rtsc test_rv)
   bool reject_unorientable = true;  ///< drop faces whose d1 cannot be oriented consistently (CGAL umbilic test)
   double min_component_strength = 0;  ///< prune edge-connected valley components with Σ|k1|·length below this (dimensionless)
   // Smoothing before the test, for noisy scans (after trimesh2 diffuse.cc; geometry/diffusion.h):
   // normals → refit the curvature → smooth its tensors → recompute the derivatives → smooth them.
   // The σ used is the larger of the two settings; a σ below the 1-ring scale does nothing, so
-  // coarse meshes (b >~ 1% of the diagonal) are tested raw. Measured (see the field tests): raw
-  // derivatives fail under the paper's noise of 0.1% of the diagonal (grooved plate, 100 cells:
-  // precision 0.12; 200 cells: 0.03); σ = 0.5% of the diagonal gives precision/recall 0.97/0.96
-  // and 0.89/0.88. Cost: on the clean PSB dev set it lowers the valleys' coverage of the human
-  // boundaries from 0.65 to 0.56 (precision 0.86 → 0.92); under noise it lifts precision from 0.61
-  // to 0.84. Set smoothing_diagonal = 0 for the raw (paper) test.
+  // coarse meshes (b >~ 1% of the diagonal) are tested raw. σ = 0.5% of the diagonal keeps the
+  // test working under the paper's noise of 0.1% of the diagonal, where raw derivatives fail
+  // (README, "Quality, measured"). Set smoothing_diagonal = 0 for the raw (paper) test.
   double smoothing = 0;               ///< σ in median edge lengths
   double smoothing_diagonal = 0.005;  ///< σ as a fraction of the bounding-box diagonal
   bool smooth_positions = false;      ///< instead: smooth a copy of the mesh, recompute all on it

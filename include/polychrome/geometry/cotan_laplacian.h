@@ -11,7 +11,7 @@
 namespace polychrome {
 
 struct CotanOptions {
-  bool clamp_negative = false;  ///< w_ij ← max(w_ij, 0) (restores the maximum principle; notes §6)
+  bool clamp_negative = false;  ///< w_ij ← max(w_ij, 0) (restores the maximum principle; docs/algorithm.md §6)
   double max_abs_cot = 1e5;     ///< |cot| clamp for near-degenerate angles
 };
 

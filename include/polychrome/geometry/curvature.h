@@ -1,6 +1,6 @@
 // polychrome — principal curvatures, directions and their derivatives
 // (Rusinkiewicz 2004, "Estimating curvatures and their derivatives on triangle meshes",
-// as trimesh2 TriMesh_curvature.cc; algorithm notes §1).
+// as trimesh2 TriMesh_curvature.cc; docs/algorithm.md §1).
 #pragma once
 
 #include <array>

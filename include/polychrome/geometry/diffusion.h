@@ -1,6 +1,6 @@
 // polychrome — smoothing of per-vertex positions, normals, curvature tensors and curvature
 // derivatives over the surface (after trimesh2 diffuse.cc: diffuse_normals, diffuse_curv, diffuse_dcurv),
-// for noisy scans before the third-derivative valley test (algorithm notes §2, "Noisy scans").
+// for noisy scans before the third-derivative valley test (docs/algorithm.md §2, "Noisy scans").
 #pragma once
 
 #include <vector>

@@ -13,61 +13,15 @@
 
 #include <iosfwd>
 
-#include "polychrome/descriptors/spin_descriptors.h"
-#include "polychrome/field/feature_line_field.h"
-#include "polychrome/field/valleys.h"
 #include "polychrome/mesh.h"
-#include "polychrome/progress.h"
+#include "polychrome/propagation/colorizer_options.h"
 #include "polychrome/propagation/label_propagation.h"
-#include "polychrome/propagation/weights.h"
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/scribble_constraints.h"
+#include "polychrome/scribbles/scribbles_format.h"
+#include "polychrome/scribbles/surface_locator.h"
 #include "polychrome/topology.h"
 
 namespace polychrome {
-
-enum class Method {
-  Basic,  ///< Section 3 only: similarity s_ij (Eq. 2) into the weights (Eq. 4)
-  Full,   ///< Sections 3 + 4: penalized similarity ŝ_ij = s_ij (1 − P_ij) (Eq. 8)
-};
-
-// WeightMode (Literal, Global) is declared in propagation/weights.h.
-
-struct ColorizerOptions {
-  Method method = Method::Full;
-  WeightMode weights = WeightMode::Global;
-  // Further per-stage options live in the stage headers and are added here by the stages.
-  SpinOptions spin;                 ///< the descriptor of Sec. 3.1
-  /// Weights for `weights` (its mode field is ignored: `weights` decides). See weights.h.
-  WeightOptions weight_options;
-  /// Full: the global scale c comes from the unpenalized s instead of ŝ (notes §9: ŝ measured better).
-  bool scale_from_unpenalized = false;
-  /// Full: ŝ = s (1 − penalty_strength · P); 1 is Eq. 8.
-  double penalty_strength = 1.0;
-  /// Full: P ← P^penalty_power before Eq. 8 (1 is Eq. 7; < 1 strengthens small angles).
-  double penalty_power = 1.0;
-  /// Sec. 4.2 valley faces. threshold = 0.2 (rtsc's 0.1 is geometry's default): fewer weak valleys
-  /// cutting regions apart. PSB dev set, with geometric_power 2: 0.15 → 0.9208, 0.2 → 0.9210,
-  /// 0.25 → 0.9175, 0.3 → 0.9156.
-  ValleyOptions valleys = [] {
-    ValleyOptions v;
-    v.threshold = 0.2;
-    return v;
-  }();
-  /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; geometry's default 1e-8): where the
-  /// harmonic field's vectors cancel (|F| before normalization < 0.3) its direction is noise and
-  /// would put penalties, i.e. barriers, across regions far from any valley; there F = 0, P = 0.
-  FieldOptions field = [] {
-    FieldOptions f;
-    f.min_norm = 0.3;
-    return f;
-  }();
-  PropagationOptions solver;        ///< the linear system of Sec. 3.2
-  /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
-  /// the first solve is then an update (0.16 s instead of 0.55 s at 400K faces) for 0.43 s more
-  /// preprocessing.
-  bool prefactor = true;
-  ProgressCallback progress;  ///< optional; called during preprocessing
-};
 
 /// The result of one propagation.
 struct Coloring {

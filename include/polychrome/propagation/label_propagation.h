@@ -1,5 +1,5 @@
 // polychrome — the color propagation of Sec. 3.2: Levin et al.'s constrained system, solved
-// once per label (algorithm notes §5).
+// once per label (docs/algorithm.md §5).
 //
 // For every free vertex i the residual of Eq. (3) is set to zero, x_i − Σ_j k_ij x_j = 0, and
 // every constrained vertex keeps its value (identity row). One indicator per label is
@@ -41,8 +41,8 @@ struct PropagationOptions {
   /// at most this many vertices differ from its constraints (added, removed or relabeled);
   /// beyond it the matrix is refactorized.
   int max_incremental_rows = 600;
-  /// ... and while its estimated flops stay below this many numeric factorizations' flops (4: an
-  /// update at 3.0 took 0.13 s against 0.29 s for the refactorization, cheburashka-x16).
+  /// ... and while its estimated flops stay below this many numeric factorizations' flops (an
+  /// update's cost per flop is lower than a factorization's; see the bench's add/remove columns).
   double max_incremental_cost = 4.0;
   bool incremental = true;  ///< false: every solve refactorizes
   /// An incremental solve is accepted when every free row's residual, relative to the row's
@@ -93,8 +93,8 @@ class LabelPropagator {
 
   /// Factorizes now, before any constraint is known, a base system (one anchor vertex per
   /// component, under the label id kPrefactorLabelId): the first solve() is then an update of
-  /// it (capacitance system, as for an added stroke) instead of a numeric factorization —
-  /// measured 0.16 s against 0.55 s for 10 strokes at 200K vertices. Does nothing for
+  /// it (capacitance system, as for an added stroke) instead of a numeric factorization (the
+  /// bench prints both; README, "Speed, measured"). Does nothing for
   /// non-symmetric weights or incremental = false. Returns the seconds it took. set_weights()
   /// drops it.
   double prefactor();
@@ -102,7 +102,7 @@ class LabelPropagator {
 
   /// An update's cost grows with the constraints changed since the last factorization. When the
   /// last solve was an update, rebase() factorizes at its constraints so that the next update
-  /// starts from them (one numeric factorization, ~0.45 s at 200K vertices): for idle time, e.g.
+  /// starts from them (one numeric factorization): for idle time, e.g.
   /// while the user draws the next stroke. Returns the seconds it took (0: nothing to do).
   double rebase();
 

@@ -23,7 +23,8 @@ struct CacheOutcome {
   std::string note;        ///< why an entry was not used ("absent", "checksum mismatch", ...) or could not be written
 };
 
-/// Key of the entry: the mesh content and every option that shapes the preprocessed results.
+/// Key of the entry: the mesh content and preprocess_options_hash (every option that shapes
+/// the preprocessed state).
 uint64_t preprocess_key(const Mesh& mesh, const ColorizerOptions& options);
 
 /// Loads the preprocessed state from the cache when a valid entry exists; else preprocesses

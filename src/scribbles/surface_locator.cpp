@@ -22,7 +22,7 @@
 
 #include <Eigen/Geometry>
 
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/surface_locator.h"
 
 namespace polychrome {
 

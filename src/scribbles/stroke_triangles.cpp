@@ -1,4 +1,4 @@
-// polychrome — from strokes on the surface to the vertex constraints of the paper's Sec. 3.
+// polychrome — stroke rasterization: the triangles a polyline of scribble points crosses.
 //
 // A stroke is a polyline of scribble points. Each point is located on a triangle; between two
 // consecutive points the stroke is walked along the surface: the 3D segment between the two
@@ -8,16 +8,12 @@
 // shortest centroid path over triangles sharing a vertex (A*, bounded), so the result is a
 // chain in which consecutive triangles touch wherever the surface is connected.
 //
-// Constraints (Sec. 3): "for each face the scribble passes through, the closest vertex is
-// colorized with the color of the scribble". The stroke's points inside a triangle are the
-// snapped samples that fell in it; the constrained vertex is the corner nearest to any of them.
 
 #include <algorithm>
 #include <cmath>
 #include <queue>
-#include <unordered_map>
 
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/stroke_triangles.h"
 
 namespace polychrome {
 
@@ -26,13 +22,6 @@ namespace {
 constexpr double kStepFraction = 0.25;     ///< sample step / local mean edge length
 constexpr int kMaxSamplesPerSegment = 10000;  ///< step >= |segment| / this, whatever the edges
 constexpr int kMaxBridgeExpansions = 20000;   ///< A* gives up (leaves the gap) after this many
-
-// One triangle the stroke passes through and the stroke's piece inside it: the segment [a, b]
-// (a == b for a snapped sample; a bridging triangle gets the segment it bridges).
-struct Step {
-  int tri;
-  Vec3 a, b;
-};
 
 // A scribble point on the surface.
 struct Located {
@@ -57,13 +46,6 @@ bool share_vertex(const Mesh& m, int s, int t) {
     for (int j = 0; j < 3; ++j)
       if (a[i] == b[j]) return true;
   return false;
-}
-
-double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
 }
 
 // Locates one scribble point; false when it cannot be (ids out of range, an isolated vertex, a
@@ -201,10 +183,11 @@ class Bridger {
   unsigned current_ = 0;
 };
 
-// The walk of a polyline of scribble points over the surface (see the file comment).
-std::vector<Step> walk(const Mesh& mesh, const Topology& topo, const SurfaceLocator& loc,
-                       const std::vector<ScribblePoint>& points) {
-  std::vector<Step> steps;
+}  // namespace
+
+std::vector<StrokeStep> stroke_walk(const Mesh& mesh, const Topology& topo, const SurfaceLocator& loc,
+                                    const std::vector<ScribblePoint>& points) {
+  std::vector<StrokeStep> steps;
   if (mesh.num_triangles() == 0) return steps;
   Bridger bridger(mesh, topo);
   std::vector<int> between;
@@ -246,66 +229,11 @@ std::vector<Step> walk(const Mesh& mesh, const Topology& topo, const SurfaceLoca
   return steps;
 }
 
-}  // namespace
-
 std::vector<int> stroke_triangles(const Mesh& mesh, const Topology& topo, const SurfaceLocator& locator,
                                   const std::vector<ScribblePoint>& points) {
   std::vector<int> out;
-  for (const Step& s : walk(mesh, topo, locator, points))
+  for (const StrokeStep& s : stroke_walk(mesh, topo, locator, points))
     if (out.empty() || out.back() != s.tri) out.push_back(s.tri);
-  return out;
-}
-
-Constraints scribble_constraints(const Mesh& mesh, const Topology& topo, const SurfaceLocator& locator,
-                                 const Scribbles& s) {
-  Constraints c;
-  std::unordered_map<std::string, int> label_of;
-  std::vector<int> vertex_label(mesh.num_vertices(), -1);
-  for (const Stroke& stroke : s.strokes) {
-    const std::string color = stroke_color(stroke);
-    auto [it, inserted] = label_of.emplace(color, c.num_labels());
-    if (inserted) {
-      c.label_colors.push_back(color);
-      Vec3 rgb;
-      for (int k = 0; k < 3; ++k) rgb[k] = std::stoi(color.substr(1 + 2 * k, 2), nullptr, 16) / 255.0;
-      c.label_rgb.push_back(rgb);
-    }
-    const int label = it->second;
-    // Per triangle of this stroke: the corner closest to the stroke's pieces inside it.
-    std::unordered_map<int, std::pair<double, int>> nearest;  // triangle → (distance, vertex)
-    for (const Step& st : walk(mesh, topo, locator, stroke.points)) {
-      auto [nt, fresh] = nearest.emplace(st.tri, std::make_pair(std::numeric_limits<double>::infinity(), -1));
-      for (int k = 0; k < 3; ++k) {
-        const int v = mesh.triangles[st.tri][k];
-        const double d = point_segment_distance(mesh.positions[v], st.a, st.b);
-        if (d < nt->second.first) nt->second = {d, v};
-      }
-    }
-    for (const auto& [tri, dv] : nearest)
-      if (dv.second >= 0) vertex_label[dv.second] = label;
-    // A vertex point constrains exactly that vertex (even an isolated one, or one whose
-    // position coincides with another vertex).
-    for (const ScribblePoint& p : stroke.points)
-      if (p.kind == ScribblePoint::Kind::Vertex && p.vertex >= 0 && p.vertex < mesh.num_vertices())
-        vertex_label[p.vertex] = label;
-  }
-  for (int v = 0; v < mesh.num_vertices(); ++v)
-    if (vertex_label[v] >= 0) {
-      c.vertices.push_back(v);
-      c.labels.push_back(vertex_label[v]);
-    }
-  return c;
-}
-
-std::vector<int> feature_line_triangles(const Mesh& mesh, const Topology& topo, const SurfaceLocator& locator,
-                                        const Scribbles& s) {
-  std::vector<int> out;
-  for (const FeatureLine& fl : s.feature_lines) {
-    const auto t = stroke_triangles(mesh, topo, locator, fl.points);
-    out.insert(out.end(), t.begin(), t.end());
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 

@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "polychrome/error.h"
-#include "polychrome/scribbles.h"
+#include "polychrome/scribbles/scribbles_format.h"
 
 namespace polychrome {
 

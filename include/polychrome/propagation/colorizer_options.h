@@ -1,0 +1,58 @@
+// polychrome — the options of a colorization session, one struct per stage, each default kept
+// in its stage's struct (the measurements behind them: README, "Quality, measured").
+#pragma once
+
+#include <cstdint>
+
+#include "polychrome/descriptors/spin_descriptors.h"
+#include "polychrome/field/feature_line_field.h"
+#include "polychrome/field/valleys.h"
+#include "polychrome/progress.h"
+#include "polychrome/propagation/label_propagation.h"
+#include "polychrome/propagation/weights.h"
+
+namespace polychrome {
+
+enum class Method {
+  Basic,  ///< Section 3 only: similarity s_ij (Eq. 2) into the weights (Eq. 4)
+  Full,   ///< Sections 3 + 4: penalized similarity ŝ_ij = s_ij (1 − P_ij) (Eq. 8)
+};
+
+struct ColorizerOptions {
+  Method method = Method::Full;
+  SpinOptions spin;                 ///< the descriptor of Sec. 3.1
+  WeightOptions weights;            ///< similarities → weights (mode: Eq. 4 literal or global)
+  /// Full: the global scale c comes from the unpenalized s instead of ŝ (ŝ measured better).
+  bool scale_from_unpenalized = false;
+  /// Full: ŝ = s (1 − penalty_strength · P); 1 is Eq. 8.
+  double penalty_strength = 1.0;
+  /// Full: P ← P^penalty_power before Eq. 8 (1 is Eq. 7; < 1 strengthens small angles).
+  double penalty_power = 1.0;
+  ValleyOptions valleys;            ///< Sec. 4.2 valley faces
+  /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; the field's own default is 1e-8):
+  /// where the harmonic field's vectors cancel (|F| before normalization < 0.3) its direction is
+  /// noise and would put penalties, i.e. barriers, across regions far from any valley; there
+  /// F = 0, P = 0.
+  FieldOptions field = [] {
+    FieldOptions f;
+    f.min_norm = 0.3;
+    return f;
+  }();
+  PropagationOptions solver;        ///< the linear system of Sec. 3.2
+  /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
+  /// the first solve is then an update instead of a factorization.
+  bool prefactor = true;
+  ProgressCallback progress;        ///< optional; called during preprocessing
+};
+
+/// The hash of every option that shapes the preprocessed state (Colorizer::save_preprocessed):
+/// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
+/// state's own check derive from it. Not in it, because a loaded state applies them again:
+/// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
+/// penalty_power, solver, prefactor, progress.
+uint64_t preprocess_options_hash(const ColorizerOptions& options);
+
+/// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").
+void check_options(const ColorizerOptions& options);
+
+}  // namespace polychrome

@@ -1,0 +1,112 @@
+// One option hash for both cache keys: the preprocessing cache's entry key (preprocess_key) and
+// the saved state's own check (Colorizer::load_preprocessed) change with every option that
+// shapes the preprocessed state, and stay put for the options a loaded state applies again.
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "polychrome/error.h"
+#include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/preprocess_cache.h"
+#include "test_support.h"
+
+using namespace polychrome;
+
+namespace {
+
+struct Change {
+  const char* field;
+  std::function<void(ColorizerOptions&)> apply;
+};
+
+// Every field of SpinOptions, ValleyOptions and FieldOptions (colorizer_options.cpp asserts
+// their sizes, so a new field fails the build until it is hashed and listed here).
+const std::vector<Change> kKeyed = {
+    {"spin.bin_width_scale", [](ColorizerOptions& o) { o.spin.bin_width_scale = 1.5; }},
+    {"spin.support_angle_deg", [](ColorizerOptions& o) { o.spin.support_angle_deg = 60; }},
+    {"spin.bilinear", [](ColorizerOptions& o) { o.spin.bilinear = !o.spin.bilinear; }},
+    {"spin.search", [](ColorizerOptions& o) { o.spin.search = NeighbourSearch::KdTree; }},
+    {"valleys.threshold", [](ColorizerOptions& o) { o.valleys.threshold = 0.1; }},
+    {"valleys.extremum_test", [](ColorizerOptions& o) { o.valleys.extremum_test = !o.valleys.extremum_test; }},
+    {"valleys.reject_unorientable", [](ColorizerOptions& o) { o.valleys.reject_unorientable = !o.valleys.reject_unorientable; }},
+    {"valleys.min_component_strength", [](ColorizerOptions& o) { o.valleys.min_component_strength = 0.5; }},
+    {"valleys.smoothing", [](ColorizerOptions& o) { o.valleys.smoothing = 2; }},
+    {"valleys.smoothing_diagonal", [](ColorizerOptions& o) { o.valleys.smoothing_diagonal = 0.01; }},
+    {"valleys.smooth_positions", [](ColorizerOptions& o) { o.valleys.smooth_positions = !o.valleys.smooth_positions; }},
+    {"valleys.smooth_normals", [](ColorizerOptions& o) { o.valleys.smooth_normals = !o.valleys.smooth_normals; }},
+    {"valleys.smooth_curvature", [](ColorizerOptions& o) { o.valleys.smooth_curvature = !o.valleys.smooth_curvature; }},
+    {"valleys.smooth_derivatives", [](ColorizerOptions& o) { o.valleys.smooth_derivatives = !o.valleys.smooth_derivatives; }},
+    {"field.clamp_negative_cotan", [](ColorizerOptions& o) { o.field.clamp_negative_cotan = !o.field.clamp_negative_cotan; }},
+    {"field.max_abs_cot", [](ColorizerOptions& o) { o.field.max_abs_cot = 1e3; }},
+    {"field.min_norm", [](ColorizerOptions& o) { o.field.min_norm = 0.1; }},
+};
+
+// Applied again by a loaded state: one cache entry serves them all.
+const std::vector<Change> kApplied = {
+    {"method", [](ColorizerOptions& o) { o.method = Method::Basic; }},
+    {"weights.min_weight", [](ColorizerOptions& o) { o.weights.min_weight = 1e-6; }},
+    {"weights.global_scale", [](ColorizerOptions& o) { o.weights.global_scale = 2; }},
+    {"weights.global_power", [](ColorizerOptions& o) { o.weights.global_power = 2; }},
+    {"weights.geometric", [](ColorizerOptions& o) { o.weights.geometric = GeometricWeight::None; }},
+    {"scale_from_unpenalized", [](ColorizerOptions& o) { o.scale_from_unpenalized = true; }},
+    {"penalty_strength", [](ColorizerOptions& o) { o.penalty_strength = 0.5; }},
+    {"penalty_power", [](ColorizerOptions& o) { o.penalty_power = 0.5; }},
+    {"solver.max_incremental_rows", [](ColorizerOptions& o) { o.solver.max_incremental_rows = 10; }},
+    {"prefactor", [](ColorizerOptions& o) { o.prefactor = false; }},
+};
+
+}  // namespace
+
+TEST(ColorizerOptions, EveryOptionThatShapesThePreprocessedStateChangesBothKeys) {
+  const Mesh m = test::icosphere(2);
+  const ColorizerOptions base;
+  const uint64_t key = preprocess_key(m, base);
+  std::ostringstream saved;
+  Colorizer(m, base).save_preprocessed(saved);
+  for (const Change& c : kKeyed) {
+    SCOPED_TRACE(c.field);
+    ColorizerOptions o = base;
+    c.apply(o);
+    EXPECT_NE(preprocess_options_hash(o), preprocess_options_hash(base));
+    EXPECT_NE(preprocess_key(m, o), key);
+    // The saved state refuses to load under options it was not computed with.
+    std::istringstream in(saved.str());
+    EXPECT_THROW(Colorizer::load_preprocessed(m, in, o), InputError);
+  }
+}
+
+TEST(ColorizerOptions, OptionsALoadedStateAppliesAgainKeepTheKeyAndLoadLikeAFreshRun) {
+  const Mesh m = test::icosphere(2);
+  const ColorizerOptions base;
+  std::ostringstream saved;
+  Colorizer(m, base).save_preprocessed(saved);
+  Scribbles s;
+  for (auto [color, v] : {std::pair{"#ff0000", 0}, std::pair{"#00ff00", 100}}) {
+    Stroke st;
+    st.color = color;
+    ScribblePoint p;
+    p.vertex = v;
+    st.points.push_back(p);
+    s.strokes.push_back(st);
+  }
+  s.strokes[0].rgb = Vec3(1, 0, 0), s.strokes[1].rgb = Vec3(0, 1, 0);
+  for (const Change& c : kApplied) {
+    SCOPED_TRACE(c.field);
+    ColorizerOptions o = base;
+    c.apply(o);
+    EXPECT_EQ(preprocess_key(m, o), preprocess_key(m, base));
+    std::istringstream in(saved.str());
+    Colorizer loaded = Colorizer::load_preprocessed(m, in, o);
+    Colorizer fresh(m, o);
+    EXPECT_EQ(loaded.colorize(s).vertex_labels, fresh.colorize(s).vertex_labels);
+  }
+}
+
+TEST(ColorizerOptions, TheKeyFollowsTheMesh) {
+  Mesh a = test::icosphere(2), b = a;
+  b.positions[7].x() += 1e-9;
+  EXPECT_NE(preprocess_key(a, {}), preprocess_key(b, {}));
+}
