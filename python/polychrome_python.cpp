@@ -53,8 +53,12 @@ py::array_t<T> owned(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
 void check_shape(const py::array& a, const char* name) {
   if (a.ndim() != 2 || a.shape(1) != 3) {
     std::string got = "(";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
-    throw InputError(name, "", "expected an array of shape (n, 3), got " + got + (a.ndim() == 1 ? ",)" : ")"));
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) {
+      if (i > 0) got.append(", ");
+      got.append(std::to_string(a.shape(i)));
+    }
+    got.append(a.ndim() == 1 ? ",)" : ")");
+    throw InputError(name, "", "expected an array of shape (n, 3), got " + got);
   }
 }
 

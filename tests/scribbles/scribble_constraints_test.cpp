@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "polychrome/scribbles/scribble_constraints.h"
+#include "polychrome/scribbles/stroke_triangles.h"
 #include "polychrome/topology.h"
 #include "test_support.h"
 
