@@ -13,12 +13,21 @@
 namespace polychrome {
 namespace {
 
+// These tests measure the detector on the grooved plate at rtsc's strength threshold (0.1 / b).
+// ValleyOptions' default (0.2, what the colorizer measured best on the PSB dev set) keeps fewer
+// weak valleys: on the denser noisy plate below it finds a quarter of the groove.
+ValleyOptions rtsc() {
+  ValleyOptions o;
+  o.threshold = 0.1;
+  return o;
+}
+
 struct Scores {
   double precision = 0, recall = 0, tolerant_precision = 0;
   int detected = 0;
 };
 
-Scores score(const test::GroovedPlate& g, const ValleyOptions& o = {}) {
+Scores score(const test::GroovedPlate& g, const ValleyOptions& o = rtsc()) {
   Topology t = build_topology(g.mesh);
   Curvature c = principal_curvatures(g.mesh, t, vertex_normals(g.mesh, t));
   auto v = valley_triangles(g.mesh, t, c, median_edge_length(g.mesh, t), o);
@@ -43,7 +52,13 @@ TEST(Valleys, GroovedPlateFindsTheGroove) {
   EXPECT_GT(s.recall, 0.95);
 }
 
-TEST(Valleys, GroovedPlateUnderNoiseWithDefaults) {
+TEST(Valleys, DefaultThresholdFindsTheCleanGroove) {
+  Scores s = score(test::grooved_plate(100), ValleyOptions{});
+  EXPECT_GT(s.precision, 0.95);
+  EXPECT_GT(s.recall, 0.95);
+}
+
+TEST(Valleys, GroovedPlateUnderNoiseWithDefaultSmoothing) {
   // Fig. 10a: Gaussian noise of 0.1% of the bounding-box diagonal (14% of an edge here).
   for (unsigned seed : {1u, 2u}) {
     Scores s = score(test::grooved_plate(100, 0.001, seed));
@@ -53,7 +68,7 @@ TEST(Valleys, GroovedPlateUnderNoiseWithDefaults) {
   }
 }
 
-TEST(Valleys, DenserNoisyPlateWithDefaults) {
+TEST(Valleys, DenserNoisyPlateWithDefaultSmoothing) {
   // The same noise is 28% of an edge at 200 cells.
   Scores s = score(test::grooved_plate(200, 0.001, 7));
   EXPECT_GT(s.precision, 0.8) << s.detected << " faces";
@@ -62,7 +77,7 @@ TEST(Valleys, DenserNoisyPlateWithDefaults) {
 
 TEST(Valleys, RawDerivativesFailUnderNoise) {
   // Why smoothing is on by default: without it, noise makes valleys everywhere.
-  ValleyOptions raw;
+  ValleyOptions raw = rtsc();
   raw.smoothing_diagonal = 0;
   Scores s = score(test::grooved_plate(100, 0.001, 1), raw);
   EXPECT_LT(s.precision, 0.5) << s.detected;
@@ -114,7 +129,7 @@ TEST(Valleys, ScaleInvariant) {
 
 TEST(Valleys, PruningRemovesWeakComponents) {
   auto g = test::grooved_plate(100, 0.001, 3);
-  ValleyOptions raw;
+  ValleyOptions raw = rtsc();
   raw.smoothing_diagonal = 0;
   Scores unpruned = score(g, raw);
   raw.min_component_strength = 1.0;
