@@ -149,7 +149,7 @@ Register reg{{"colorize",
                                "preprocess_seconds, solve_seconds, per-stage timings");
                 sub.footer(
                     "Exit status: 0 success, 1 bad input (one line on stderr names the file and the problem; no "
-                    "output file is left behind), 2 bad usage.");
+                    "output file is left behind), 2 bad usage, 3 internal error (a bug: please report it).");
                 return [a]() {
                   const std::string ext = lower_extension(a->out);
                   if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".glb" && ext != ".gltf")

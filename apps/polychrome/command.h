@@ -10,8 +10,9 @@
 
 namespace polychrome::cli {
 
-/// Exit codes other tools rely on.
-enum Exit { kOk = 0, kBadInput = 1, kUsage = 2 };
+/// Exit codes other tools rely on: 1 the user's input is bad, 2 the command line is, 3 polychrome
+/// itself failed on valid input (a SolverError: a bug to report, never the user's fault).
+enum Exit { kOk = 0, kBadInput = 1, kUsage = 2, kInternal = 3 };
 
 /// Bad usage found after parsing (exit 2, message printed with a pointer to --help).
 struct UsageError : std::runtime_error {

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   keep_freed_memory();
   CLI::App app{
       "polychrome — colorize a 3D mesh from a few color scribbles (Leifman & Tal, \"Mesh Colorization\", 2012).\n"
-      "Exit status: 0 success, 1 bad input (one line on stderr names the file and the problem), 2 bad usage.",
+      "Exit status: 0 success, 1 bad input (one line on stderr names the file and the problem), 2 bad usage, 3 "
+      "internal error (a bug: please report it with the input files).",
       "polychrome"};
   app.set_version_flag("--version", "polychrome 0.1.0");
   app.require_subcommand(1);
@@ -57,6 +58,10 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "polychrome: " << e.what() << "\n";
     return kBadInput;
+  } catch (const SolverError& e) {
+    std::cerr << "polychrome: internal error: " << e.what()
+              << " (a bug in polychrome, not in the input: please report it with the input files)\n";
+    return kInternal;
   } catch (const OutputError& e) {
     std::cerr << "polychrome: " << e.what() << "\n";
     return kBadInput;

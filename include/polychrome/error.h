@@ -16,7 +16,9 @@ class InputError : public std::runtime_error {
       : std::runtime_error(file + (place.empty() ? "" : ": " + place) + ": " + problem) {}
 };
 
-/// A numerical failure (factorization, non-finite values). Not the user's fault.
+/// A numerical failure (a factorization, non-finite values) on input that passed every check:
+/// an internal error, never the user's fault (the CLI exits 3, the server answers 500). The
+/// default methods build positive definite systems by construction, so on them it means a bug.
 class SolverError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -36,4 +36,10 @@ Topology build_topology(const Mesh& mesh);
 /// Returns #V component ids 0..count-1 and sets *count.
 std::vector<int> connected_components(const Mesh& mesh, const Topology& topo, int* count);
 
+/// Connected components over the edges whose weight is not 0 (edge_weight: #E, aligned with
+/// topo.edges; empty: every edge), for #V = topo.ring_offset.size() − 1 vertices. The one place
+/// components are computed: the propagation system and the feature-line field exclude or fix
+/// the components of their weighted graphs that hold no constraint.
+std::vector<int> connected_components(const Topology& topo, const std::vector<double>& edge_weight, int* count);
+
 }  // namespace polychrome

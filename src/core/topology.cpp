@@ -84,7 +84,13 @@ Topology build_topology(const Mesh& mesh) {
 }
 
 std::vector<int> connected_components(const Mesh& mesh, const Topology& topo, int* count) {
-  const int nv = mesh.num_vertices();
+  (void)mesh;  // the vertex count is topo's
+  return connected_components(topo, {}, count);
+}
+
+std::vector<int> connected_components(const Topology& topo, const std::vector<double>& edge_weight, int* count) {
+  const int nv = topo.ring_offset.empty() ? 0 : static_cast<int>(topo.ring_offset.size()) - 1;
+  const bool weighted = !edge_weight.empty();
   std::vector<int> comp(nv, -1), stack;
   int c = 0;
   for (int s = 0; s < nv; ++s) {
@@ -92,11 +98,11 @@ std::vector<int> connected_components(const Mesh& mesh, const Topology& topo, in
     comp[s] = c;
     stack.push_back(s);
     while (!stack.empty()) {
-      int v = stack.back();
+      const int v = stack.back();
       stack.pop_back();
       for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
-        int w = topo.ring_vertex[i];
-        if (comp[w] < 0) comp[w] = c, stack.push_back(w);
+        const int w = topo.ring_vertex[i];
+        if (comp[w] < 0 && (!weighted || edge_weight[topo.ring_edge[i]] != 0.0)) comp[w] = c, stack.push_back(w);
       }
     }
     ++c;

@@ -1,4 +1,4 @@
-// polychrome — Levin et al.'s constrained propagation system (Sec. 3.2, algorithm notes §5).
+// polychrome — Levin et al.'s constrained propagation system (Sec. 3.2; docs/algorithm.md).
 //
 // Symmetric weights. The full-size matrix A(I) has identity rows for the set I (constrained
 // vertices and components without a scribble) and Laplacian rows elsewhere, with the
@@ -33,10 +33,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <suitesparse/cholmod.h>
 #include <suitesparse/umfpack.h>
 
-#include "../core/cholmod_memory.h"
+#include "../numerics/edge_scale.h"
+#include "../numerics/sparse_cholesky.h"
+#include "../numerics/supernodal.h"
 #include "polychrome/error.h"
 
 namespace polychrome {
@@ -44,6 +45,28 @@ namespace polychrome {
 namespace {
 
 constexpr const char* kWhere = "propagation/label_propagation";
+
+/// Symmetric weights below this fraction of the largest weight at either endpoint (or of the
+/// median weight) count as 0: they would vanish beside the others in their rows' sums. The
+/// components, and with them the system's definiteness, are those of the remaining edges.
+/// propagation_weights() floors its weights far above it.
+constexpr double kNegligibleWeight = 1e-8;
+/// Rows per parallel task in the per-vertex loops.
+constexpr int kGrain = 8192;
+/// An incremental update gives up (refactorizes) when its forward solve would hold more than
+/// this many doubles (128 MB)...
+constexpr size_t kMaxUpdateValues = size_t(16) << 20;
+/// ... and always runs when it costs fewer flops than this, whatever max_incremental_cost says.
+constexpr double kMinUpdateFlops = 5e7;
+/// Results kept for repeated constraint sets (undo), at most this many and this many bytes.
+constexpr size_t kCachedResults = 4;
+constexpr size_t kCacheBytes = size_t(64) << 20;
+/// Rounding allowed below 0 in a symmetric solve's probabilities (the maximum principle).
+constexpr double kMaxPrincipleSlack = 1e-9;
+/// Literal weights: UMFPACK's reciprocal condition number below this counts as singular, and
+/// probabilities further than kLiteralSlack outside [0, 1] as a failed solve.
+constexpr double kLiteralMinRcond = 1e-13;
+constexpr double kLiteralSlack = 1e-6;
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -61,203 +84,39 @@ struct CacheEntry {
   LabelProbabilities result;
 };
 
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-/// Read-only view of a CHOLMOD supernodal LLᵀ factor and its supernodal elimination tree.
-struct Supernodes {
-  int n = 0, nsuper = 0;
-  const int *super = nullptr, *pi = nullptr, *px = nullptr, *s = nullptr;
-  const double* x = nullptr;
-  std::vector<int> of_column;  // column → supernode
-  std::vector<int> parent;     // supernode → parent supernode, −1 at a root
-  std::vector<int> child_offset, children;  // supernodal tree, CSR
-  std::vector<double> work;    // entries of L in each supernode's subtree
-
-  void build(const cholmod_factor* L) {
-    n = static_cast<int>(L->n);
-    nsuper = static_cast<int>(L->nsuper);
-    super = static_cast<const int*>(L->super);
-    pi = static_cast<const int*>(L->pi);
-    px = static_cast<const int*>(L->px);
-    s = static_cast<const int*>(L->s);
-    x = static_cast<const double*>(L->x);
-    of_column.assign(n, -1);
-    parent.assign(nsuper, -1);
-    for (int k = 0; k < nsuper; ++k)
-      for (int j = super[k]; j < super[k + 1]; ++j) of_column[j] = k;
-    for (int k = 0; k < nsuper; ++k) {
-      const int nscol = super[k + 1] - super[k], nsrow = pi[k + 1] - pi[k];
-      if (nsrow > nscol) parent[k] = of_column[s[pi[k] + nscol]];
-    }
-    child_offset.assign(nsuper + 1, 0);
-    for (int k = 0; k < nsuper; ++k)
-      if (parent[k] >= 0) ++child_offset[parent[k] + 1];
-    for (int k = 0; k < nsuper; ++k) child_offset[k + 1] += child_offset[k];
-    children.assign(child_offset[nsuper], 0);
-    std::vector<int> fill(child_offset.begin(), child_offset.end() - 1);
-    work.assign(nsuper, 0.0);
-    for (int k = 0; k < nsuper; ++k) {  // children before parents
-      if (parent[k] >= 0) children[fill[parent[k]]++] = k;
-      work[k] += double(pi[k + 1] - pi[k]) * (super[k + 1] - super[k]);
-      if (parent[k] >= 0) work[parent[k]] += work[k];
-    }
-  }
-};
-
-/// Z = L⁻¹ B for a sparse B (m columns; rows in the factor's order), kept only on the
-/// supernodes that the forward solve reaches: the ancestors of the supernodes holding B's rows.
-struct PathSolve {
-  std::vector<int> visited;  // supernodes, ascending (a topological order: parents come later)
-  std::vector<int> offset;   // supernode → offset of its block (nscol × m, column-major), −1
-  std::vector<double> z;
-  int m = 0;
-
-  /// False (nothing computed) when Z would need more than max_values doubles or the solve
-  /// would cost more than max_flops (the caller refactorizes instead).
-  bool run(const Supernodes& L, const std::vector<std::vector<std::pair<int, double>>>& columns, size_t max_values,
-           double max_flops) {
-    m = static_cast<int>(columns.size());
-    offset.assign(L.nsuper, -1);
-    visited.clear();
-    for (const auto& col : columns)
-      for (const auto& [row, v] : col)
-        for (int k = L.of_column[row]; k >= 0 && offset[k] == -1; k = L.parent[k]) offset[k] = -2, visited.push_back(k);
-    std::sort(visited.begin(), visited.end());
-    size_t total = 0;
-    double flops = 0;
-    for (int k : visited) {
-      const size_t nscol = L.super[k + 1] - L.super[k];
-      offset[k] = static_cast<int>(total), total += nscol * m;
-      flops += 2.0 * double(L.pi[k + 1] - L.pi[k]) * double(nscol) * m;  // the triangular solve and the update
-    }
-    const double rows = double(total) / std::max(m, 1);
-    flops += 2.0 * rows * double(m) * m;  // the inner products Zᵀ Z
-    if (total > max_values || flops > max_flops) return false;
-    z.assign(total, 0.0);
-    for (int c = 0; c < m; ++c)
-      for (const auto& [row, v] : columns[c]) {
-        const int k = L.of_column[row], nscol = L.super[k + 1] - L.super[k];
-        z[offset[k] + size_t(c) * nscol + (row - L.super[k])] += v;
-      }
-    Eigen::MatrixXd below;
-    for (int k : visited) {
-      const int k1 = L.super[k], nscol = L.super[k + 1] - k1, nsrow = L.pi[k + 1] - L.pi[k];
-      Eigen::Map<const Eigen::MatrixXd> Lk(L.x + L.px[k], nsrow, nscol);
-      Eigen::Map<Eigen::MatrixXd> Y(z.data() + offset[k], nscol, m);
-      Lk.topRows(nscol).triangularView<Eigen::Lower>().solveInPlace(Y);
-      if (nsrow == nscol) continue;
-      below.noalias() = Lk.bottomRows(nsrow - nscol) * Y;
-      const int* rows = L.s + L.pi[k] + nscol;
-      for (int i = 0; i < nsrow - nscol; ++i) {
-        const int r = rows[i], t = L.of_column[r], tcol = L.super[t + 1] - L.super[t];
-        double* dst = z.data() + offset[t] + (r - L.super[t]);
-        for (int c = 0; c < m; ++c) dst[size_t(c) * tcol] -= below(i, c);
-      }
-    }
-    return true;
-  }
-
-  /// Dense copy of the reached rows: returns the rows (factor order) and Z restricted to them.
-  void gather(const Supernodes& L, std::vector<int>* rows, Eigen::MatrixXd* Z) const {
-    rows->clear();
-    for (int k : visited)
-      for (int j = L.super[k]; j < L.super[k + 1]; ++j) rows->push_back(j);
-    Z->resize(rows->size(), m);
-    size_t r0 = 0;
-    for (int k : visited) {
-      const int nscol = L.super[k + 1] - L.super[k];
-      Z->middleRows(r0, nscol) = Eigen::Map<const Eigen::MatrixXd>(z.data() + offset[k], nscol, m);
-      r0 += nscol;
-    }
-  }
-};
-
-/// Solves Lᵀ X = Y in place for X (#V × K, row-major, factor order), every supernode after its
-/// ancestors. Row-major K-vectors keep the gathers of the rows below a supernode contiguous;
-/// independent subtrees run as parallel TBB tasks.
-void backward_supernode(const Supernodes& L, int k, RowMatrix& X, RowMatrix& below, RowMatrix& Xs) {
-  const int K = static_cast<int>(X.cols());
-  const int k1 = L.super[k], nscol = L.super[k + 1] - k1, nsrow = L.pi[k + 1] - L.pi[k];
-  Eigen::Map<const Eigen::MatrixXd> Lk(L.x + L.px[k], nsrow, nscol);
-  Xs = X.middleRows(k1, nscol);
-  if (nsrow > nscol) {
-    const int nb = nsrow - nscol;
-    const int* rows = L.s + L.pi[k] + nscol;
-    below.resize(nb, K);
-    for (int i = 0; i < nb; ++i) below.row(i) = X.row(rows[i]);
-    Xs.noalias() -= Lk.bottomRows(nb).transpose() * below;
-  }
-  Lk.topRows(nscol).transpose().triangularView<Eigen::Upper>().solveInPlace(Xs);
-  X.middleRows(k1, nscol) = Xs;
-}
-
-void backward_subtree(const Supernodes& L, int root, RowMatrix& X) {
-  RowMatrix below, Xs;
-  std::vector<int> stack = {root};
-  while (!stack.empty()) {
-    const int k = stack.back();
-    stack.pop_back();
-    backward_supernode(L, k, X, below, Xs);
-    const int c0 = L.child_offset[k], c1 = L.child_offset[k + 1];
-    // Large independent subtrees in parallel, the rest in this task.
-    int big = 0;
-    for (int c = c0; c < c1; ++c) big += L.work[L.children[c]] > 200000;
-    if (big >= 2) {
-      tbb::parallel_for(c0, c1, [&](int c) { backward_subtree(L, L.children[c], X); });
-    } else {
-      for (int c = c0; c < c1; ++c) stack.push_back(L.children[c]);
-    }
-  }
-}
-
-void backward_solve(const Supernodes& L, RowMatrix& X) {
-  for (int k = 0; k < L.nsuper; ++k)
-    if (L.parent[k] < 0) backward_subtree(L, k, X);
-}
-
 }  // namespace
 
 struct LabelPropagator::Impl {
+  Impl() = default;
+  Impl(const Impl&) = delete;  // the references below point into graph
+  Impl& operator=(const Impl&) = delete;
   PropagationOptions options;
   PropagationWeights weights;
   int n = 0;
-  // Topology (copied: the propagator outlives nothing it does not own).
-  std::vector<std::array<int, 2>> edges;
-  std::vector<int> ring_offset, ring_vertex, ring_edge;
+  // The edges and one-rings of the mesh (copied: the propagator outlives nothing it does not own).
+  Topology graph;
+  const std::vector<std::array<int, 2>>& edges = graph.edges;
+  const std::vector<int>& ring_offset = graph.ring_offset;
+  const std::vector<int>& ring_vertex = graph.ring_vertex;
+  const std::vector<int>& ring_edge = graph.ring_edge;
   std::vector<int> component;  // symmetric: components over edges with w > 0
   int num_components = 0;
   std::vector<double> degree;  // symmetric: Σ_j w_ij
   double analyze_seconds = 0;
   std::deque<CacheEntry> cache;
 
-  // CHOLMOD state (symmetric weights).
-  cholmod_common cc{};
-  bool cholmod_started = false;
-  cholmod_sparse* A = nullptr;         // n×n upper triangle, fixed pattern
-  std::vector<int> entry_edge;         // per entry of A: the edge id, −1 on the diagonal
-  cholmod_factor* factor = nullptr;    // the analysis, then the numeric factor of the base A(base_identity)
-  bool factor_numeric = false;         // factor holds the factorization of the base
+  // The system (symmetric weights): the full-size pattern, analyzed once.
+  std::unique_ptr<numerics::SparseCholesky> system;
+  std::vector<int> entry_edge;         // per entry of the pattern: the edge id, −1 on the diagonal
+  bool factor_numeric = false;         // system holds the factorization of the base
   double factor_flops = 0;             // flops of one numeric factorization (from the analysis)
   std::vector<int> iperm;              // vertex → position in the factor's ordering
-  Supernodes supernodes;
-  // The base: what `factor` was computed for, and its solution.
+  numerics::Supernodes supernodes;
+  // The base: what the factor was computed for, and its solution.
   std::vector<char> base_identity;  // identity rows (constrained or excluded)
   std::vector<int> base_label;      // label id per vertex, −1 when free or excluded
   std::vector<int> base_ids;        // label id of each column of base_x
   std::vector<double> base_x;       // #V × base_ids.size(), row-major, unclamped
-
-  ~Impl() {
-    if (cholmod_started) {
-      if (factor) cholmod_free_factor(&factor, &cc);
-      if (A) cholmod_free_sparse(&A, &cc);
-      cholmod_finish(&cc);
-    }
-  }
-
-  void check_cholmod(const char* what) {
-    if (cc.status < CHOLMOD_OK)
-      throw SolverError(std::string(kWhere) + ": " + what + " failed (CHOLMOD status " + std::to_string(cc.status) + ")");
-  }
 
   /// Forgets the base solution; the factor's memory is kept for the next factorization.
   void invalidate_base() {
@@ -268,98 +127,54 @@ struct LabelPropagator::Impl {
     base_label.clear();
   }
 
-  /// Degrees and components for symmetric weights.
+  /// Negligible weights to 0, then degrees and components for symmetric weights. Every free row
+  /// of a solve lies in a component (over the edges with w > 0) that holds a constrained vertex
+  /// (the others are excluded), so the matrix is an irreducibly diagonally dominant M-matrix:
+  /// positive definite, with no edge too weak beside its rows to hold in floating point.
   void prepare_symmetric() {
+    numerics::drop_negligible(graph, weights.edge, kNegligibleWeight);
     const size_t ne = edges.size();
     degree.assign(n, 0.0);
     for (size_t e = 0; e < ne; ++e) degree[edges[e][0]] += weights.edge[e], degree[edges[e][1]] += weights.edge[e];
-    // Components over the edges that carry weight.
-    component.assign(n, -1);
-    num_components = 0;
-    std::vector<int> stack;
-    for (int s = 0; s < n; ++s) {
-      if (component[s] >= 0) continue;
-      component[s] = num_components;
-      stack.push_back(s);
-      while (!stack.empty()) {
-        const int v = stack.back();
-        stack.pop_back();
-        for (int r = ring_offset[v]; r < ring_offset[v + 1]; ++r) {
-          const int u = ring_vertex[r];
-          if (component[u] < 0 && weights.edge[ring_edge[r]] > 0) component[u] = num_components, stack.push_back(u);
-        }
-      }
-      ++num_components;
-    }
+    component = connected_components(graph, weights.edge, &num_components);
   }
 
   /// The full-size pattern and its symbolic analysis (once: it depends on the mesh only).
   void analyze() {
-    const size_t ne = edges.size();
-    cholmod_start(&cc);
-    cholmod_started = true;
-    cc.supernodal = CHOLMOD_SUPERNODAL;
-    cc.final_ll = true;
-    // Relaxed supernode amalgamation (defaults 4/16/48, 0.8/0.1/0.05): larger dense blocks for
-    // BLAS at the cost of a few explicit zeros; measured ~1.8x faster numeric factorization of
-    // mesh Laplacians (200K vertices, METIS).
-    cc.nrelax[0] = 16, cc.nrelax[1] = 48, cc.nrelax[2] = 128;
-    cc.zrelax[0] = 0.9, cc.zrelax[1] = 0.3, cc.zrelax[2] = 0.1;
-    if (options.ordering == FillOrdering::Given) {
-      if (options.permutation.size() != size_t(n))
-        throw InputError(kWhere, "permutation", std::to_string(options.permutation.size()) + " entries for " +
-                                                    std::to_string(n) + " vertices");
-      std::vector<char> seen(n, 0);
-      for (int v : options.permutation) {
-        if (v < 0 || v >= n || seen[v]) throw InputError(kWhere, "permutation", "not a permutation of the vertices");
-        seen[v] = 1;
-      }
-      cc.nmethods = 1;
-      cc.method[0].ordering = CHOLMOD_GIVEN;
-      cc.postorder = false;  // the given order is already postordered
-    } else if (options.ordering != FillOrdering::Auto) {
-      cc.nmethods = 1;
-      cc.method[0].ordering = options.ordering == FillOrdering::Metis ? CHOLMOD_METIS : CHOLMOD_AMD;
-      cc.postorder = true;
-    }
     // Full-size pattern: column j holds the neighbours i < j (one-rings are sorted) and j.
-    const size_t nnz = ne + n;
-    A = cholmod_allocate_sparse(n, n, nnz, /*sorted*/ 1, /*packed*/ 1, /*stype*/ 1, CHOLMOD_REAL, &cc);
-    check_cholmod("allocating the matrix");
-    int* Ap = static_cast<int*>(A->p);
-    int* Ai = static_cast<int*>(A->i);
+    const size_t nnz = edges.size() + n;
+    std::vector<int> col_start(n + 1), col_rows(nnz);
     entry_edge.resize(nnz);
     size_t p = 0;
     for (int j = 0; j < n; ++j) {
-      Ap[j] = static_cast<int>(p);
+      col_start[j] = static_cast<int>(p);
       for (int r = ring_offset[j]; r < ring_offset[j + 1] && ring_vertex[r] < j; ++r)
-        Ai[p] = ring_vertex[r], entry_edge[p] = ring_edge[r], ++p;
-      Ai[p] = j, entry_edge[p] = -1, ++p;
+        col_rows[p] = ring_vertex[r], entry_edge[p] = ring_edge[r], ++p;
+      col_rows[p] = j, entry_edge[p] = -1, ++p;
     }
-    Ap[n] = static_cast<int>(p);
-    std::fill(static_cast<double*>(A->x), static_cast<double*>(A->x) + nnz, 1.0);  // values unused by the analysis
-    auto t0 = std::chrono::steady_clock::now();
-    factor = options.ordering == FillOrdering::Given
-                 ? cholmod_analyze_p(A, const_cast<int*>(options.permutation.data()), nullptr, 0, &cc)
-                 : cholmod_analyze(A, &cc);
-    check_cholmod("the symbolic analysis");
-    factor_flops = cc.fl > 0 ? cc.fl : 1e300;
-    iperm.resize(n);
-    const int* perm = static_cast<const int*>(factor->Perm);
-    for (int k = 0; k < n; ++k) iperm[perm[k]] = k;
-    // The numeric factor's memory, allocated and touched now (see core/cholmod_memory.h); ~140 MB
-    // at 200K vertices, reused by every refactorization.
-    detail::allocate_supernodal_factor(factor, cc);
-    check_cholmod("allocating the factor");
+    col_start[n] = static_cast<int>(p);
+    const auto t0 = std::chrono::steady_clock::now();
+    numerics::Ordering order = numerics::Ordering::Auto;
+    switch (options.ordering) {
+      case FillOrdering::Auto: order = numerics::Ordering::Auto; break;
+      case FillOrdering::Amd: order = numerics::Ordering::Amd; break;
+      case FillOrdering::Metis: order = numerics::Ordering::Metis; break;
+      case FillOrdering::Given: order = numerics::Ordering::Given; break;
+    }
+    // The numeric factor's memory is allocated and touched here too, reused by every
+    // refactorization.
+    system = std::make_unique<numerics::SparseCholesky>(n, col_start, col_rows, order, options.permutation, kWhere);
+    factor_flops = system->factorization_flops();
+    iperm = system->inverse_ordering();
     analyze_seconds = seconds_since(t0);
   }
 
   /// Values of the full-size matrix whose `identity` rows are identity rows and whose other
   /// rows are Laplacian rows without the couplings to identity rows (those go to the RHS).
   void fill_values(const std::vector<char>& identity) {
-    const int* Ap = static_cast<const int*>(A->p);
-    const int* Ai = static_cast<const int*>(A->i);
-    double* Ax = static_cast<double*>(A->x);
+    const int* Ap = system->col_start();
+    const int* Ai = system->col_rows();
+    double* Ax = system->values();
     for (int j = 0; j < n; ++j)
       for (int p = Ap[j]; p < Ap[j + 1]; ++p) {
         const int i = Ai[p];
@@ -371,42 +186,30 @@ struct LabelPropagator::Impl {
   void refactorize(const std::vector<char>& identity) {
     invalidate_base();
     fill_values(identity);
-    cholmod_factorize(A, factor, &cc);
-    check_cholmod("the Cholesky factorization");
-    if (cc.status == CHOLMOD_NOT_POSDEF)
-      throw SolverError(std::string(kWhere) + ": the propagation matrix is not positive definite (column " +
-                        std::to_string(factor->minor) + ")");
-    if (!factor->is_super || !factor->is_ll)
-      throw SolverError(std::string(kWhere) + ": expected a supernodal LL' factorization");
-    supernodes.build(factor);
+    system->factorize("the propagation matrix");
+    supernodes.build(system->factor());
     base_identity = identity;
     factor_numeric = true;
   }
 
   /// X (#V × K, row-major) = A(base)⁻¹ B for the constraints col_of (target column per vertex).
   void full_solve(const std::vector<int>& col_of, int K, std::vector<double>* X) {
-    cholmod_dense* B = cholmod_zeros(n, K, CHOLMOD_REAL, &cc);
-    check_cholmod("allocating the right-hand sides");
-    double* Bx = static_cast<double*>(B->x);
+    std::vector<double> B(size_t(n) * K, 0.0), Xc(size_t(n) * K);
     for (int v = 0; v < n; ++v) {
       if (col_of[v] >= 0) {
-        Bx[v + size_t(col_of[v]) * n] = 1.0;
+        B[v + size_t(col_of[v]) * n] = 1.0;
         continue;
       }
       if (base_identity[v]) continue;
       for (int r = ring_offset[v]; r < ring_offset[v + 1]; ++r) {
         const int u = ring_vertex[r];
-        if (col_of[u] >= 0) Bx[v + size_t(col_of[u]) * n] += weights.edge[ring_edge[r]];
+        if (col_of[u] >= 0) B[v + size_t(col_of[u]) * n] += weights.edge[ring_edge[r]];
       }
     }
-    cholmod_dense* Xd = cholmod_solve(CHOLMOD_A, factor, B, &cc);
-    cholmod_free_dense(&B, &cc);
-    check_cholmod("the triangular solves");
-    const double* Xx = static_cast<const double*>(Xd->x);
+    system->solve(B.data(), K, Xc.data());
     X->assign(size_t(n) * K, 0.0);
     for (int v = 0; v < n; ++v)
-      for (int k = 0; k < K; ++k) (*X)[size_t(v) * K + k] = Xx[v + size_t(k) * n];
-    cholmod_free_dense(&Xd, &cc);
+      for (int k = 0; k < K; ++k) (*X)[size_t(v) * K + k] = Xc[v + size_t(k) * n];
   }
 
   /// The new solution from the base factorization (see the top of the file); false when the
@@ -481,12 +284,12 @@ struct LabelPropagator::Impl {
     for (int s : S) cols.push_back({{iperm[s], 1.0}});
     for (int j : N) cols.push_back({{iperm[j], 1.0}});
     for (auto& c : dy) cols.push_back(std::move(c));
-    PathSolve ps;
+    numerics::PathSolve ps;
     // Refactorize instead when Z would take over 128 MB or the update would cost more than
     // max_incremental_cost factorizations' flops (measured break-even ≈ 4-5 at 200K vertices:
     // time ≈ 0.08 s + 0.11 s × ratio against 0.6 s for a refactorization); tiny updates always pass.
-    const double max_flops = std::max(options.max_incremental_cost * factor_flops, 5e7);
-    if (!ps.run(supernodes, cols, size_t(16) << 20, max_flops)) return false;
+    const double max_flops = std::max(options.max_incremental_cost * factor_flops, kMinUpdateFlops);
+    if (!ps.run(supernodes, cols, kMaxUpdateValues, max_flops)) return false;
     std::vector<int> rows;
     Eigen::MatrixXd Z;
     ps.gather(supernodes, &rows, &Z);
@@ -532,12 +335,12 @@ struct LabelPropagator::Impl {
     coef.middleRows(nS, nN) = BN * sol.bottomRows(nR);
     coef.bottomRows(K).setIdentity();
     const Eigen::MatrixXd V = Z * coef;
-    RowMatrix Y = RowMatrix::Zero(n, K);
+    numerics::RowMatrix Y = numerics::RowMatrix::Zero(n, K);
     for (size_t u = 0; u < rows.size(); ++u) Y.row(rows[u]) = V.row(u);
-    backward_solve(supernodes, Y);
+    numerics::backward_solve(supernodes, Y);
     std::vector<double>& X = *Xout;
     X.resize(size_t(n) * K);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8192), [&](const tbb::blocked_range<int>& range) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, kGrain), [&](const tbb::blocked_range<int>& range) {
       for (int v = range.begin(); v != range.end(); ++v)
         for (int k = 0; k < K; ++k) X[size_t(v) * K + k] = x0(v, k) + Y(iperm[v], k);
     });
@@ -545,7 +348,7 @@ struct LabelPropagator::Impl {
       for (int k = 0; k < K; ++k) X[size_t(R[i]) * K + k] += sol(nS + i, k);
     // Residual of the new system on its free rows (relative to the row's degree).
     const double worst = tbb::parallel_reduce(
-        tbb::blocked_range<int>(0, n, 8192), 0.0,
+        tbb::blocked_range<int>(0, n, kGrain), 0.0,
         [&](const tbb::blocked_range<int>& range, double acc) {
           for (int i = range.begin(); i != range.end(); ++i) {
             if (identity[i]) continue;
@@ -639,7 +442,7 @@ struct LabelPropagator::Impl {
     }
     if (!finite) throw SolverError(std::string(kWhere) + ": the solve produced non-finite values");
     // The maximum principle: P is a convex combination (up to rounding).
-    assert(min_p >= -1e-9);
+    assert(min_p >= -kMaxPrincipleSlack);
     (void)min_p;
     return out;
   }
@@ -714,7 +517,7 @@ struct LabelPropagator::Impl {
     if (status == UMFPACK_OK) status = umfpack_di_numeric(Ap.data(), Ai.data(), Ax.data(), sym, &num, control, info);
     if (sym) umfpack_di_free_symbolic(&sym);
     const double rcond = info[UMFPACK_RCOND];
-    if (status != UMFPACK_OK || !(rcond > 1e-13)) {
+    if (status != UMFPACK_OK || !(rcond > kLiteralMinRcond)) {
       if (num) umfpack_di_free_numeric(&num);
       throw SolverError(std::string(kWhere) +
                         ": Eq. 4 (literal weights) gives a singular propagation system (UMFPACK status " +
@@ -732,7 +535,7 @@ struct LabelPropagator::Impl {
       for (int v = 0; v < n && ok; ++v) {
         if (index[v] < 0) continue;
         const double val = x[index[v]];
-        if (!std::isfinite(val) || val < -1e-6 || val > 1 + 1e-6) ok = false;
+        if (!std::isfinite(val) || val < -kLiteralSlack || val > 1 + kLiteralSlack) ok = false;
         out.p[size_t(v) * K + k] = std::clamp(val, 0.0, 1.0);
       }
     }
@@ -762,10 +565,10 @@ LabelPropagator::LabelPropagator(const Topology& topo, int num_vertices, Propaga
     if (!(std::isfinite(w[e]) && w[e] >= 0))
       throw InputError(kWhere, "weight " + std::to_string(e), "must be finite and >= 0, got " + std::to_string(w[e]));
   s.weights = std::move(weights);
-  s.edges = topo.edges;
-  s.ring_offset = topo.ring_offset;
-  s.ring_vertex = topo.ring_vertex;
-  s.ring_edge = topo.ring_edge;
+  s.graph.edges = topo.edges;
+  s.graph.ring_offset = topo.ring_offset;
+  s.graph.ring_vertex = topo.ring_vertex;
+  s.graph.ring_edge = topo.ring_edge;
   if (s.weights.symmetric && s.n > 0) s.analyze(), s.prepare_symmetric();
 }
 
@@ -782,7 +585,7 @@ void LabelPropagator::set_weights(PropagationWeights weights) {
   s.cache.clear();
   s.invalidate_base();
   if (s.weights.symmetric && s.n > 0) {
-    if (!s.factor) s.analyze();
+    if (!s.system) s.analyze();
     s.prepare_symmetric();
   }
 }
@@ -796,9 +599,8 @@ double LabelPropagator::analyze_seconds() const { return impl_->analyze_seconds;
 
 std::vector<int> LabelPropagator::ordering() const {
   const Impl& s = *impl_;
-  if (!s.factor) return {};
-  const int* perm = static_cast<const int*>(s.factor->Perm);
-  return std::vector<int>(perm, perm + s.n);
+  if (!s.system) return {};
+  return s.system->ordering();
 }
 
 double LabelPropagator::prefactor() {
@@ -885,10 +687,11 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
   } else {
     r = s.solve_literal(sv, sl, num_labels);
   }
-  // Keep a few recent results (at most ~64 MB of them).
+  // Keep a few recent results.
   const size_t bytes = r.p.size() * sizeof(double);
   s.cache.push_front({std::move(sv), std::move(sl), label_ids, r});
-  while (s.cache.size() > 4 || (s.cache.size() > 1 && s.cache.size() * bytes > (size_t(64) << 20))) s.cache.pop_back();
+  while (s.cache.size() > kCachedResults || (s.cache.size() > 1 && s.cache.size() * bytes > kCacheBytes))
+    s.cache.pop_back();
   return r;
 }
 

@@ -11,7 +11,9 @@
 namespace polychrome {
 
 struct FieldOptions {
-  bool clamp_negative_cotan = true;  ///< w_ij ← max(w_ij, 0) in Eq. 5 (keeps the maximum principle; notes §6)
+  /// w_ij ← max(w_ij, 0) in Eq. 5: keeps the maximum principle and the system positive definite
+  /// (false, negative weights can make it indefinite: a SolverError).
+  bool clamp_negative_cotan = true;
   double max_abs_cot = 1e5;          ///< |cot| clamp for near-degenerate angles
   double min_norm = 1e-8;            ///< |F| below this after the solve gives F = 0 (no direction)
 };
@@ -25,20 +27,22 @@ struct FeatureLineField {
 
 /// Sec. 4.2. The vertices of the valley triangles are marked; a surrounding face has exactly two
 /// marked vertices a, m and one unmarked q. Its direction d = (q − a) − ((q − a)·ê)ê, ê = (m − a)/|m − a|
-/// (perpendicular to the marked edge in the face's plane, toward q; notes §8) is given to a and m,
+/// (perpendicular to the marked edge in the face's plane, toward q; docs/algorithm.md) is given to a and m,
 /// normalized; a marked vertex gets the normalized average of its faces' directions. Those are the
 /// Dirichlet values of Δf = 0 (Eq. 5, cotangent weights) solved for x, y, z with one sparse Cholesky
 /// factorization (CHOLMOD); other vertices, the black ones included, are free. The result is
-/// normalized per vertex. Vertices in components (of the graph of edges with non-zero weight)
-/// without a fixed vertex get F = 0. valley_triangles: #T flags. Throws InputError on a size
-/// mismatch, SolverError if the factorization fails.
+/// normalized per vertex. Vertices in components (of the graph of edges with non-zero weight;
+/// weights below 1e-8 × the largest at either endpoint count as 0) without a fixed vertex get F = 0, so every free
+/// row is joined to a fixed one and the system is positive definite by construction.
+/// valley_triangles: #T flags. Throws InputError on a size mismatch, SolverError (an internal
+/// error) if the factorization fails.
 FeatureLineField feature_line_field(const Mesh& mesh, const Topology& topo, const std::vector<char>& valley_triangles,
                                     const FieldOptions& options = {});
 
 /// The same computation for many valley sets on one mesh (hand-drawn feature lines, Fig. 9): the
 /// cotangent weights and CHOLMOD's symbolic analysis are computed once (the system keeps the
 /// pattern of the full Laplacian: fixed rows become identity rows), so each solve() costs one
-/// numeric factorization and three triangular solves. Keeps references to mesh and topo: they
+/// numeric factorization and three triangular solves (numerics/sparse_cholesky). Keeps references to mesh and topo: they
 /// must outlive the solver.
 ///
 /// ordering: an optional fill-reducing order of the vertices (#V, a permutation; e.g.

@@ -1,5 +1,5 @@
 // polychrome — the color propagation of Sec. 3.2: Levin et al.'s constrained system, solved
-// once per label (algorithm notes §5).
+// once per label (docs/algorithm.md).
 //
 // For every free vertex i the residual of Eq. (3) is set to zero, x_i − Σ_j k_ij x_j = 0, and
 // every constrained vertex keeps its value (identity row). One indicator per label is
@@ -13,10 +13,18 @@
 // SPD system L_ff x_f = −L_fc x_c of the weighted graph Laplacian (random walker). It is kept at
 // full size — constrained rows (and vertices in components without a scribble) are identity
 // rows — so the nonzero pattern never changes: analyzed once (CHOLMOD, in the constructor),
-// factorized numerically per constraint set (supernodal LLᵀ); when only a few constraints
+// factorized numerically per constraint set (supernodal LLᵀ, numerics/sparse_cholesky); when only a few constraints
 // change, the new solution comes from the previous factorization by a small capacitance system.
 // Non-symmetric weights (Eq. 4 literal): the reduced free system (I − K_ff) x_f = K_fc x_c is
 // factorized with UMFPACK for every constraint set.
+//
+// Symmetric systems are positive definite by construction: weights below 1e-8 × the largest
+// weight at either endpoint count as 0, components of the remaining edges without a scribble are excluded, so every
+// free row is joined to a constrained one through weights that hold in floating point (an
+// irreducibly diagonally dominant M-matrix). propagation_weights() floors its weights at
+// WeightOptions::min_weight × that scale, far above it, so no edge of a mesh is lost. The
+// incremental paths (capacitance update, refactorization, rebase, prefactor) all factorize this
+// same matrix or fall back to it.
 #pragma once
 
 #include <memory>
@@ -30,7 +38,7 @@ namespace polychrome {
 enum class FillOrdering {
   Auto,   ///< CHOLMOD's default choice (AMD, METIS when AMD fills badly)
   Amd,    ///< approximate minimum degree: fast analysis, more fill
-  Metis,  ///< nested dissection: slower analysis, ~2.5x fewer factorization flops on meshes
+  Metis,  ///< nested dissection: slower analysis, fewer factorization flops on meshes (README, "Speed")
   Given,  ///< PropagationOptions::permutation (e.g. a saved ordering(): skips the ordering step)
 };
 
@@ -41,8 +49,8 @@ struct PropagationOptions {
   /// at most this many vertices differ from its constraints (added, removed or relabeled);
   /// beyond it the matrix is refactorized.
   int max_incremental_rows = 600;
-  /// ... and while its estimated flops stay below this many numeric factorizations' flops (4: an
-  /// update at 3.0 took 0.13 s against 0.29 s for the refactorization, cheburashka-x16).
+  /// ... and while its estimated flops stay below this many numeric factorizations' flops (the
+  /// break-even measured by the bench; README, "Speed").
   double max_incremental_cost = 4.0;
   bool incremental = true;  ///< false: every solve refactorizes
   /// An incremental solve is accepted when every free row's residual, relative to the row's
@@ -82,8 +90,8 @@ class LabelPropagator {
   LabelPropagator& operator=(LabelPropagator&&) noexcept;
 
   /// vertices: constrained vertex ids (unique; any order), labels: their label in 0..K−1.
-  /// Throws InputError on bad ids/labels, SolverError when the system cannot be solved (e.g.
-  /// Eq. 4 literal weights making it singular).
+  /// Throws InputError on bad ids/labels, SolverError when the system cannot be solved: Eq. 4
+  /// literal weights can make it singular; for symmetric weights it is an internal error.
   LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels, int num_labels);
   /// The same with a stable id per label (label_ids[k] names column k; unique): a label keeps its
   /// id from one solve to the next even when the column order changes, so that incremental
@@ -93,8 +101,8 @@ class LabelPropagator {
 
   /// Factorizes now, before any constraint is known, a base system (one anchor vertex per
   /// component, under the label id kPrefactorLabelId): the first solve() is then an update of
-  /// it (capacitance system, as for an added stroke) instead of a numeric factorization —
-  /// measured 0.16 s against 0.55 s for 10 strokes at 200K vertices. Does nothing for
+  /// it (capacitance system, as for an added stroke) instead of a numeric factorization, several
+  /// times faster (README, "Speed"). Does nothing for
   /// non-symmetric weights or incremental = false. Returns the seconds it took. set_weights()
   /// drops it.
   double prefactor();
@@ -102,7 +110,7 @@ class LabelPropagator {
 
   /// An update's cost grows with the constraints changed since the last factorization. When the
   /// last solve was an update, rebase() factorizes at its constraints so that the next update
-  /// starts from them (one numeric factorization, ~0.45 s at 200K vertices): for idle time, e.g.
+  /// starts from them (one numeric factorization): for idle time, e.g.
   /// while the user draws the next stroke. Returns the seconds it took (0: nothing to do).
   double rebase();
 

@@ -22,18 +22,25 @@ enum class GeometricWeight {
 
 struct WeightOptions {
   WeightMode mode = WeightMode::Global;
-  double global_scale = 3.0;     ///< Global: c = global_scale × median(1 − s) (notes §9: 3)
-  /// Global: w = exp(−((1 − s)/c)^power). 2 is the Gaussian of notes §9; 1.5 (heavier tails)
-  /// measured best on the PSB dev set (full 0.916 → 0.919, basic 0.899 → 0.908).
+  double global_scale = 3.0;     ///< Global: c = global_scale × median(1 − s) (docs/algorithm.md)
+  /// Global: w = exp(−((1 − s)/c)^power). 2 is a Gaussian; 1.5 (heavier tails) scores better on
+  /// the PSB dev set (README, "Quality").
   double global_power = 1.5;
-  double min_weight = 1e-12;     ///< Global: weights are floored here (keeps the mesh connected)
+  /// Global: every weight is at least min_weight (in (0, 1)) × the largest weight at either of
+  /// its endpoints, and × the median weight of the mesh. This keeps each vertex joined to every
+  /// other vertex of its mesh component through weights that hold in floating point beside the
+  /// others in their rows, whatever the penalties and the geometric factor do, so the
+  /// propagation matrix is positive definite by construction: a region enclosed by valleys
+  /// without a stroke inside takes the colors around it instead of being cut off. An absolute
+  /// floor of 1e-12 (before) was zero in floating point beside weights near 1.
+  double min_weight = 1e-6;
   double sigma_floor = 0.0;      ///< Literal: σ_i ← max(σ_i, sigma_floor); 0 = the paper
-  /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan
-  /// measured best on the PSB dev set (basic 0.889 → 0.899, full 0.895 → 0.907).
+  /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan scores
+  /// best on the PSB dev set (README, "Quality").
   GeometricWeight geometric = GeometricWeight::Cotan;
-  /// The geometric factor enters as (g / median g)^power. 2 measured best on the PSB dev set (full
-  /// 0.9197 → 0.9208 at 1, 1.25 0.9200, 1.5 0.9203, 3 0.9185): the cotangent factor squared
-  /// strengthens the mesh's own resolution against the similarity's.
+  /// The geometric factor enters as (g / median g)^power. 2 scores best on the PSB dev set
+  /// (README, "Quality"): the cotangent factor squared strengthens the mesh's own resolution
+  /// against the similarity's.
   double geometric_power = 2.0;
 };
 
@@ -49,21 +56,23 @@ struct PropagationWeights {
 
 /// Eq. 4 as printed: for vertex i with neighbours N(i), σ_i = population std-dev of {s_ij},
 /// a_j = s_ij² / 2σ_i², k_ij = exp(a_j − max a) / Σ exp(a − max a) (the max-subtraction keeps
-/// e^5000 from overflowing; notes §5). σ_i < 1e-8 (all neighbours alike) gives uniform weights.
+/// e^5000 from overflowing). σ_i < 1e-8 (all neighbours alike) gives uniform weights.
 /// #ring entries, non-symmetric (k_ij ≠ k_ji).
 std::vector<double> literal_weights(const Topology& topo, const std::vector<double>& similarity,
                                     double sigma_floor = 0.0);
 
 /// The symmetric global form w_ij = exp(−((1 − s_ij)/c)²) with c = scale × median(1 − s) of
-/// `scale_similarity` (the same s, or the unpenalized one: notes §9). When that median is 0
-/// (most edges have s = 1: flat CAD faces), c comes from the median of the positive 1 − s; when
-/// every s = 1, all weights are 1. Floored at min_weight. #E entries.
+/// `scale_similarity` (the same s, or the unpenalized one). When that median is 0 (most edges
+/// have s = 1: flat CAD faces), c comes from the median of the positive 1 − s; when every s = 1,
+/// all weights are 1. Floored at min_weight × the median weight (min_weight 0: no floor). #E entries.
 std::vector<double> global_weights(const std::vector<double>& similarity, const std::vector<double>& scale_similarity,
                                    double scale, double min_weight, double power = 2.0);
 
 /// The weights for `mode`: similarity is s (Eq. 2) or ŝ (Eq. 8), #E; geometric (#E, optional)
-/// multiplies symmetric weights after normalization to median 1 (pass {} for none).
-/// Throws InputError on size mismatch or similarities that are not finite.
+/// multiplies symmetric weights after normalization to median 1 (pass {} for none); the result
+/// is floored at options.min_weight × max(the largest weight at either endpoint, the median).
+/// Symmetric results are all > 0.
+/// Throws InputError on size mismatch, similarities that are not finite, or min_weight outside (0, 1).
 PropagationWeights propagation_weights(const Topology& topo, const std::vector<double>& similarity,
                                        const WeightOptions& options, const std::vector<double>& scale_similarity = {},
                                        const std::vector<double>& geometric = {});

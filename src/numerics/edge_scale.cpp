@@ -1,0 +1,38 @@
+#include "edge_scale.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace polychrome::numerics {
+
+std::vector<double> endpoint_scale(const Topology& topo, const std::vector<double>& w) {
+  const int nv = topo.ring_offset.empty() ? 0 : static_cast<int>(topo.ring_offset.size()) - 1;
+  std::vector<double> vertex_max(nv, 0.0);
+  for (size_t e = 0; e < topo.edges.size(); ++e) {
+    const double a = std::abs(w[e]);
+    for (int v : topo.edges[e]) vertex_max[v] = std::max(vertex_max[v], a);
+  }
+  std::vector<double> out(topo.edges.size());
+  for (size_t e = 0; e < out.size(); ++e) out[e] = std::max(vertex_max[topo.edges[e][0]], vertex_max[topo.edges[e][1]]);
+  return out;
+}
+
+double median_magnitude(const std::vector<double>& w) {
+  if (w.empty()) return 0.0;
+  std::vector<double> a(w.size());
+  for (size_t e = 0; e < w.size(); ++e) a[e] = std::abs(w[e]);
+  const size_t mid = a.size() / 2;
+  std::nth_element(a.begin(), a.begin() + mid, a.end());
+  return a[mid];
+}
+
+int drop_negligible(const Topology& topo, std::vector<double>& w, double fraction) {
+  const std::vector<double> scale = endpoint_scale(topo, w);
+  const double median = median_magnitude(w);
+  int dropped = 0;
+  for (size_t e = 0; e < w.size(); ++e)
+    if (w[e] != 0.0 && std::abs(w[e]) < fraction * std::max(scale[e], median)) w[e] = 0.0, ++dropped;
+  return dropped;
+}
+
+}  // namespace polychrome::numerics
