@@ -13,10 +13,18 @@
 // SPD system L_ff x_f = −L_fc x_c of the weighted graph Laplacian (random walker). It is kept at
 // full size — constrained rows (and vertices in components without a scribble) are identity
 // rows — so the nonzero pattern never changes: analyzed once (CHOLMOD, in the constructor),
-// factorized numerically per constraint set (supernodal LLᵀ); when only a few constraints
+// factorized numerically per constraint set (supernodal LLᵀ, numerics/sparse_cholesky); when only a few constraints
 // change, the new solution comes from the previous factorization by a small capacitance system.
 // Non-symmetric weights (Eq. 4 literal): the reduced free system (I − K_ff) x_f = K_fc x_c is
 // factorized with UMFPACK for every constraint set.
+//
+// Symmetric systems are positive definite by construction: weights below 1e-8 × the largest
+// weight at either endpoint count as 0, components of the remaining edges without a scribble are excluded, so every
+// free row is joined to a constrained one through weights that hold in floating point (an
+// irreducibly diagonally dominant M-matrix). propagation_weights() floors its weights at
+// WeightOptions::min_weight × that scale, far above it, so no edge of a mesh is lost. The
+// incremental paths (capacitance update, refactorization, rebase, prefactor) all factorize this
+// same matrix or fall back to it.
 #pragma once
 
 #include <memory>
@@ -30,7 +38,7 @@ namespace polychrome {
 enum class FillOrdering {
   Auto,   ///< CHOLMOD's default choice (AMD, METIS when AMD fills badly)
   Amd,    ///< approximate minimum degree: fast analysis, more fill
-  Metis,  ///< nested dissection: slower analysis, ~2.5x fewer factorization flops on meshes
+  Metis,  ///< nested dissection: slower analysis, fewer factorization flops on meshes (README, "Speed")
   Given,  ///< PropagationOptions::permutation (e.g. a saved ordering(): skips the ordering step)
 };
 
@@ -82,8 +90,8 @@ class LabelPropagator {
   LabelPropagator& operator=(LabelPropagator&&) noexcept;
 
   /// vertices: constrained vertex ids (unique; any order), labels: their label in 0..K−1.
-  /// Throws InputError on bad ids/labels, SolverError when the system cannot be solved (e.g.
-  /// Eq. 4 literal weights making it singular).
+  /// Throws InputError on bad ids/labels, SolverError when the system cannot be solved: Eq. 4
+  /// literal weights can make it singular; for symmetric weights it is an internal error.
   LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels, int num_labels);
   /// The same with a stable id per label (label_ids[k] names column k; unique): a label keeps its
   /// id from one solve to the next even when the column order changes, so that incremental
