@@ -86,12 +86,15 @@ const SRGB_TO_LINEAR = new Float32Array(256).map((_, i) => {
 function buildMesh(g) {
   const geom = new THREE.BufferGeometry();
   geom.setAttribute('position', new THREE.BufferAttribute(g.positions, 3));
-  geom.setIndex(new THREE.BufferAttribute(g.triangles, 1));
+  // The index is a copy and the bounds tree is indirect: three-mesh-bvh's default build reorders
+  // the index in place, which would permute app.geometry.triangles against triangleFace. With
+  // `indirect: true` every hit's faceIndex is the server's triangle id.
+  geom.setIndex(new THREE.BufferAttribute(g.triangles.slice(), 1));
   geom.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * g.V).fill(SRGB_TO_LINEAR[128]), 3));
   geom.computeVertexNormals();
   geom.computeBoundingSphere();
   geom.computeBoundingBox();
-  geom.computeBoundsTree();
+  geom.computeBoundsTree({ indirect: true });
   const material = new THREE.MeshStandardMaterial({
     vertexColors: true, roughness: 0.75, metalness: 0.0, side: THREE.DoubleSide,
     polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
@@ -225,7 +228,9 @@ function buildStrokeOverlay() {
     if (!lifted.length) return;
     const g = new THREE.BufferGeometry().setFromPoints(lifted);
     const col = hexToLinear(color);
-    strokeOverlay.add(new THREE.Line(g, new THREE.LineBasicMaterial({ color: col })));
+    const line = new THREE.Line(g, new THREE.LineBasicMaterial({ color: col }));
+    line.userData.color = color;
+    strokeOverlay.add(line);
     const dots = new THREE.Points(g, new THREE.PointsMaterial({
       color: col, size: dashed ? 3 : 4, sizeAttenuation: false }));
     strokeOverlay.add(dots);
@@ -473,7 +478,11 @@ function pickColor(hit) {
 
 // ---------------------------------------------------------------- pointer
 
-app.debug = { renderer, scene, camera, pick: (x, y) => pick(x, y) };
+app.debug = { renderer, scene, camera, pick: (x, y) => pick(x, y),
+  strokeLines: () => strokeOverlay.children.filter((o) => o.isLine).map((o) => ({ color: o.userData.color,
+    points: Array.from({ length: o.geometry.attributes.position.count }, (_, i) => [0, 1, 2].map((k) => o.geometry.attributes.position.array[3 * i + k])) })),
+  valleyPositions: () => (valleyOverlay && valleyOverlay.visible ? Array.from(valleyOverlay.geometry.attributes.position.array) : []),
+};
 
 canvas.addEventListener('pointerdown', (e) => {
   canvas.setPointerCapture(e.pointerId);
@@ -561,6 +570,7 @@ $('download-scribbles').addEventListener('click', async () => {
 $('load-scribbles').addEventListener('change', async (e) => {
   const file = e.target.files[0];
   e.target.value = '';
+  e.target.blur();  // the shortcuts work again at once
   if (!file) return;
   const text = await file.text();
   change(() => sendJSON('PUT', '/api/scribbles', text), `loaded ${file.name}`);
