@@ -2,6 +2,7 @@
 #include "http_server.h"
 
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
@@ -64,6 +65,8 @@ httplib::Server::Handler guarded(F f) {
       send_error(res, 503, e.what());
     } catch (const HistoryError& e) {
       send_error(res, 409, e.what());
+    } catch (const VersionConflict& e) {
+      send_error(res, 409, e.what());
     } catch (const SolverError& e) {
       send_error(res, 500, std::string("solver: ") + e.what());
     } catch (const std::bad_alloc&) {
@@ -103,6 +106,31 @@ std::string read_file(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+
+/// ?version=N: the version a change was made against (kAnyVersion when absent).
+long base_version(const Request& req) {
+  if (!req.has_param("version")) return kAnyVersion;
+  const std::string v = req.get_param_value("version");
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || n < 0) throw InputError("?version", "", "'" + v + "' is not a version number");
+  return n;
+}
+
+/// ?source=NAME: what the body is called in error messages (a loaded file's name).
+std::string body_source(const Request& req) {
+  if (!req.has_param("source")) return "request body";
+  std::string name = req.get_param_value("source");
+  if (name.size() > 200) name.resize(200);
+  for (char& c : name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return name.empty() ? "request body" : name;
+}
+
+const char* kFavicon = R"(<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 32 32">
+<circle cx="11" cy="12" r="8" fill="#e6194b"/><circle cx="21" cy="12" r="8" fill="#3cb44b" fill-opacity=".85"/>
+<circle cx="16" cy="21" r="8" fill="#4363d8" fill-opacity=".85"/></svg>
+)";
 
 const char* kNotBuilt = R"(<!doctype html><meta charset="utf-8"><title>polychrome</title>
 <h1>polychrome</h1><p>The browser app is not built. Build it with</p>
@@ -200,17 +228,17 @@ void HttpServer::Impl::routes() {
 
   http.Put("/api/scribbles", guarded([this, &s](const Request& req, Response& res) {
              if (!is_json_request(req)) return send_error(res, 415, reason(415));
-             s.set_scribbles_json(req.body, "request body");
+             s.set_scribbles_json(req.body, body_source(req), base_version(req));
              send_json(res, state_reply());
            }));
 
-  http.Post("/api/undo", guarded([this, &s](const Request&, Response& res) {
-              s.undo();
+  http.Post("/api/undo", guarded([this, &s](const Request& req, Response& res) {
+              s.undo(base_version(req));
               send_json(res, state_reply());
             }));
 
-  http.Post("/api/redo", guarded([this, &s](const Request&, Response& res) {
-              s.redo();
+  http.Post("/api/redo", guarded([this, &s](const Request& req, Response& res) {
+              s.redo(base_version(req));
               send_json(res, state_reply());
             }));
 
@@ -247,6 +275,13 @@ void HttpServer::Impl::routes() {
              res.set_content(reinterpret_cast<const char*>(rgb.data()), rgb.size(), "application/octet-stream");
            }));
 
+  http.Get("/api/labels", guarded([&s](const Request&, Response& res) {
+             long version = 0;
+             const std::vector<std::int32_t> l = s.vertex_labels(&version);
+             res.set_header("X-Polychrome-Version", std::to_string(version));
+             res.set_content(reinterpret_cast<const char*>(l.data()), 4 * l.size(), "application/octet-stream");
+           }));
+
   http.Get("/api/valleys", guarded([&s](const Request&, Response& res) {
              send_json(res, {{"triangles", s.valley_triangles()}});
            }));
@@ -262,6 +297,10 @@ void HttpServer::Impl::routes() {
                                                                                     : "text/plain";
              res.set_content(bytes.data(), bytes.size(), type);
            }));
+
+  http.Get(R"(/favicon\.(ico|svg))", [](const Request&, Response& res) {
+    res.set_content(kFavicon, "image/svg+xml");
+  });
 
   http.Get(R"(/api/.*)", [](const Request& req, Response& res) {
     send_error(res, 404, "no such endpoint: GET " + req.path);

@@ -2,11 +2,15 @@
 //
 //   GET  /api/status          state, stage, progress, counts, timings (JSON)
 //   GET  /api/scribbles       the current scribbles (version-1 format)
-//   PUT  /api/scribbles       replace them (200 once the colors are updated; 400 keeps the old)
-//   POST /api/undo, /api/redo step through the server-side history (409 at either end)
+//   PUT  /api/scribbles       replace them (200 once the colors are updated; 400 keeps the old);
+//                             ?version=N refuses with 409 unless N is the current version,
+//                             ?source=NAME names the body in error messages
+//   POST /api/undo, /api/redo step through the server-side history (409 at either end; ?version=N)
 //   GET  /api/method, PUT /api/method {"method": "basic" | "full"}
 //   GET  /api/geometry        binary positions, triangles, triangle → face (Session::geometry_binary)
 //   GET  /api/colors          binary RGB8 per vertex (header X-Polychrome-Version)
+//   GET  /api/labels          binary i32 per vertex: its leading label (status label_colors), -1 none
+//   GET  /favicon.ico         the app's icon (SVG)
 //   GET  /api/valleys         {"triangles": [...]} where valleys / feature lines pass
 //   GET  /api/mesh.ply .glb .obj .off   the colored mesh, as `polychrome colorize` writes it
 //   GET  /...                 the app (static files from the web folder only)

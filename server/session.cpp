@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -13,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "polychrome/cache.h"
 #include "polychrome/error.h"
 #include "polychrome/io/write_mesh.h"
 
@@ -130,6 +132,9 @@ struct Session::Impl {
 
   // The colors shown; `colored` tells whether they are the current scribbles' propagation.
   std::vector<Vec3> colors;
+  std::vector<std::int32_t> vertex_labels;  // leading label per vertex, -1 unreached
+  std::vector<std::string> label_colors;    // label → "#rrggbb"
+  std::string mesh_hash;
   bool colored = false;
   std::string solve_error;
   int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
@@ -163,6 +168,8 @@ struct Session::Impl {
       }
       if (s.strokes.empty()) {
         colors = default_colors(mesh);
+        vertex_labels.assign(mesh.num_vertices(), -1);
+        label_colors.clear();
         constrained_vertices = labels = 0;
         uncolored_vertices = mesh.num_vertices();
         solve_seconds = 0;
@@ -173,6 +180,9 @@ struct Session::Impl {
           throw SolverError("solve returned " + std::to_string(out.vertex_colors.size()) + " colors for " +
                             std::to_string(mesh.num_vertices()) + " vertices");
         colors = std::move(out.vertex_colors);
+        vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
+        vertex_labels.resize(mesh.num_vertices(), -1);
+        label_colors = k.label_colors;
         constrained_vertices = static_cast<int>(k.vertices.size());
         labels = k.num_labels();
         uncolored_vertices = out.uncolored_vertices;
@@ -254,6 +264,22 @@ Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
   impl_->history.push_back(HistoryState::share(initial, nullptr));
   impl_->scribbles = std::move(initial);
   impl_->colors = default_colors(mesh_);
+  impl_->vertex_labels.assign(mesh_.num_vertices(), -1);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(mesh_content_hash(mesh_)));
+  impl_->mesh_hash = hex;
+  if (!options_.session_dir.empty()) {
+    // Which mesh the folder's scribbles belong to: `serve` resumes them onto that mesh only.
+    try {
+      fs::create_directories(options_.session_dir);
+      const json record = {{"format", "polychrome-session"}, {"version", 1}, {"mesh", options_.mesh_name},
+                           {"mesh_hash", impl_->mesh_hash}};
+      atomic_write((fs::path(options_.session_dir) / "session.json").string(),
+                   [&](std::ostream& os) { os << record.dump(1) << "\n"; });
+    } catch (const std::exception& e) {
+      impl_->save_error = e.what();
+    }
+  }
   impl_->save(scribbles_path());  // the session folder holds the state from the first moment
 }
 
@@ -391,6 +417,7 @@ std::string Session::status_json() const {
   j["colored"] = im.colored;
   j["constrained_vertices"] = im.constrained_vertices;
   j["labels"] = im.labels;
+  j["label_colors"] = im.label_colors;
   j["uncolored_vertices"] = im.colored ? im.uncolored_vertices : mesh_.num_vertices();
   j["solve_error"] = im.solve_error.empty() ? json(nullptr) : json(im.solve_error);
   j["can_undo"] = im.cursor > 0;
@@ -409,6 +436,7 @@ std::string Session::status_json() const {
   }
   j["timings"] = t;
   j["session"] = {{"file", scribbles_path()},
+                  {"mesh_hash", im.mesh_hash},
                   {"saved", im.saved},
                   {"save_error", im.save_error.empty() ? json(nullptr) : json(im.save_error)}};
   return j.dump();
@@ -451,6 +479,14 @@ std::vector<std::uint8_t> Session::colors_rgb8(long* version) const {
   if (version) *version = impl_->version;
   return out;
 }
+
+std::vector<std::int32_t> Session::vertex_labels(long* version) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (version) *version = impl_->version;
+  return impl_->vertex_labels;
+}
+
+const std::string& Session::mesh_hash() const { return impl_->mesh_hash; }
 
 std::vector<int> Session::valley_triangles() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
@@ -499,24 +535,37 @@ std::string Session::geometry_binary() const {
 
 // ---------------------------------------------------------------- changing the state
 
-long Session::set_scribbles_json(const std::string& json_text, const std::string& source) {
-  return set_scribbles(parse_scribbles(json_text, source), source);
+namespace {
+
+void check_version(long base, long current) {
+  if (base != kAnyVersion && base != current)
+    throw VersionConflict("the scribbles changed elsewhere (version " + std::to_string(current) +
+                          ", the change was made against " + std::to_string(base) + ")");
 }
 
-long Session::set_scribbles(const Scribbles& s, const std::string& source) {
+}  // namespace
+
+long Session::set_scribbles_json(const std::string& json_text, const std::string& source, long base_version) {
+  return set_scribbles(parse_scribbles(json_text, source), source, base_version);
+}
+
+long Session::set_scribbles(const Scribbles& s, const std::string& source, long base_version) {
   validate_scribbles(s, mesh_, source);
   std::lock_guard<std::mutex> lock(impl_->mutex);
+  check_version(base_version, impl_->version);
   return impl_->commit_new(mesh_, s, options_.history_limit, scribbles_path());
 }
 
-long Session::undo() {
+long Session::undo(long base_version) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
+  check_version(base_version, impl_->version);
   if (impl_->cursor == 0) throw HistoryError("nothing to undo");
   return impl_->move_to(mesh_, impl_->cursor - 1, scribbles_path());
 }
 
-long Session::redo() {
+long Session::redo(long base_version) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
+  check_version(base_version, impl_->version);
   if (impl_->cursor + 1 >= impl_->history.size()) throw HistoryError("nothing to redo");
   return impl_->move_to(mesh_, impl_->cursor + 1, scribbles_path());
 }

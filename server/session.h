@@ -39,6 +39,16 @@ class HistoryError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Thrown for a change made against a version that is no longer the current one (HTTP 409):
+/// another page or client changed the scribbles in between.
+class VersionConflict : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Any version: the change applies to whatever is current.
+constexpr long kAnyVersion = -1;
+
 class Session {
  public:
   /// Validates `initial` against the mesh (InputError) and keeps it as the first history state.
@@ -66,11 +76,15 @@ class Session {
   /// Replaces the scribbles: parses (InputError on bad JSON or format), validates against the
   /// mesh (InputError on out-of-range ids), solves when ready (the previous state is kept when
   /// anything throws), pushes a history state and saves. Returns the new version number.
-  long set_scribbles_json(const std::string& json_text, const std::string& source = "request body");
-  long set_scribbles(const Scribbles& s, const std::string& source = "request body");
-  /// Steps through the history (HistoryError when there is nothing to undo / redo).
-  long undo();
-  long redo();
+  /// `base_version` (when not kAnyVersion) is the version the change was made against: another
+  /// one is refused with VersionConflict and nothing changes.
+  long set_scribbles_json(const std::string& json_text, const std::string& source = "request body",
+                          long base_version = kAnyVersion);
+  long set_scribbles(const Scribbles& s, const std::string& source = "request body", long base_version = kAnyVersion);
+  /// Steps through the history (HistoryError when there is nothing to undo / redo;
+  /// VersionConflict as set_scribbles).
+  long undo(long base_version = kAnyVersion);
+  long redo(long base_version = kAnyVersion);
   /// Switches between the Section 3 ("basic") and the full method and re-solves.
   void set_method(Method m);
   Method method() const;
@@ -81,6 +95,11 @@ class Session {
   std::vector<std::uint8_t> colors_rgb8(long* version = nullptr) const;
   /// The current colors in [0,1], as written by the CLI.
   std::vector<Vec3> colors() const;
+  /// #V leading label per vertex (0..K-1, -1 where no stroke reaches; all -1 without strokes),
+  /// for the label_colors of the status; *version receives the version they belong to.
+  std::vector<std::int32_t> vertex_labels(long* version = nullptr) const;
+  /// The mesh's content hash (mesh_content_hash) as 16 hex digits, recorded in the session folder.
+  const std::string& mesh_hash() const;
   /// The triangles a valley (or a hand-drawn feature line) passes through, sorted (NotReadyError).
   std::vector<int> valley_triangles() const;
   /// The colored mesh as "ply" | "glb" | "obj" | "off" bytes (write_mesh_to_string).

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "polychrome/cache.h"
 #include "polychrome/error.h"
 
 namespace polychrome::server {
@@ -54,10 +57,34 @@ std::string default_session_dir(const std::string& mesh_path) {
   return (fs::path(sessions_root()) / mesh_fingerprint(mesh_path)).string();
 }
 
+std::string recorded_mesh_hash(const std::string& dir) {
+  const fs::path record = fs::path(dir) / "session.json";
+  std::ifstream in(record);
+  if (!in) return "";
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.is_object() && j.contains("mesh_hash") && j["mesh_hash"].is_string()) return j["mesh_hash"].get<std::string>();
+  } catch (const std::exception&) {
+  }
+  return "";
+}
+
 std::optional<Scribbles> resume_scribbles(const std::string& dir, const Mesh& mesh, std::string* warning) {
   const fs::path file = fs::path(dir) / "scribbles.json";
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return std::nullopt;
+  const std::string recorded = recorded_mesh_hash(dir);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(mesh_content_hash(mesh)));
+  if (!recorded.empty() && recorded != hex) {
+    // Another mesh's strokes: face ids that mean nothing here. Keep them aside, do not resume.
+    const fs::path aside = fs::path(dir) / ("scribbles.mesh-" + recorded + ".json");
+    fs::rename(file, aside, ec);
+    if (warning)
+      *warning = file.string() + ": the session's scribbles belong to another mesh (content hash " + recorded +
+                 ", this mesh " + hex + "); not resumed" + (ec ? "" : "; kept as " + aside.string());
+    return std::nullopt;
+  }
   try {
     Scribbles s = read_scribbles(file.string());
     validate_scribbles(s, mesh, file.string());

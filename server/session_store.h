@@ -26,7 +26,12 @@ std::string sessions_root();
 /// sessions_root() / mesh_fingerprint(mesh_path).
 std::string default_session_dir(const std::string& mesh_path);
 
-/// Reads <dir>/scribbles.json when it exists. A file that does not parse or does not fit the
+/// The mesh content hash recorded in <dir>/session.json ("" when there is none).
+std::string recorded_mesh_hash(const std::string& dir);
+
+/// Reads <dir>/scribbles.json when it exists. When <dir>/session.json records another mesh's
+/// content hash (mesh_content_hash), the file is moved to scribbles.mesh-<hash>.json, *warning
+/// says so and nullopt is returned: another mesh's strokes are never resumed. A file that does not parse or does not fit the
 /// mesh is renamed to scribbles.json.unusable (kept, never deleted), *warning says so, and
 /// nullopt is returned; nullopt without a warning when there is no file.
 std::optional<Scribbles> resume_scribbles(const std::string& dir, const Mesh& mesh, std::string* warning);

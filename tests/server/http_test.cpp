@@ -147,6 +147,84 @@ TEST(Http, UndoRedoThroughTheApi) {
   EXPECT_EQ(c.Post("/api/redo")->status, 409);
 }
 
+TEST(Http, ChangesAgainstAStaleVersionAreRefusedWith409) {
+  RunningServer srv;
+  ASSERT_TRUE(srv.ready());
+  auto c = srv.client();
+  const long v0 = parse_body(c.Get("/api/status"))["version"].get<long>();
+  // Page A adds a stroke against v0.
+  auto r = c.Put(("/api/scribbles?version=" + std::to_string(v0)).c_str(), one_stroke_json(3, "#ff0000"), kJson);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const long v1 = parse_body(r)["version"].get<long>();
+  EXPECT_GT(v1, v0);
+  // Page B, still at v0, would overwrite it: refused, nothing changes.
+  r = c.Put(("/api/scribbles?version=" + std::to_string(v0)).c_str(), one_stroke_json(9, "#00ff00"), kJson);
+  ASSERT_EQ(r->status, 409) << r->body;
+  EXPECT_NE(parse_body(r)["error"].get<std::string>().find("changed elsewhere"), std::string::npos);
+  const Scribbles now = parse_scribbles(c.Get("/api/scribbles")->body);
+  ASSERT_EQ(now.strokes.size(), 1u);
+  EXPECT_EQ(now.strokes[0].color, "#ff0000");
+  EXPECT_EQ(parse_body(c.Get("/api/status"))["version"].get<long>(), v1);
+  // Undo and redo against a stale version too.
+  EXPECT_EQ(c.Post(("/api/undo?version=" + std::to_string(v0)).c_str())->status, 409);
+  EXPECT_EQ(parse_scribbles(c.Get("/api/scribbles")->body).strokes.size(), 1u);
+  r = c.Post(("/api/undo?version=" + std::to_string(v1)).c_str());
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(parse_body(r)["strokes"], 0);
+  EXPECT_EQ(c.Post("/api/redo?version=x")->status, 400);
+  // Without ?version a change applies to whatever is current (scripts, curl).
+  EXPECT_EQ(c.Put("/api/scribbles", one_stroke_json(5, "#0000ff"), kJson)->status, 200);
+}
+
+TEST(Http, ErrorsNameTheSourceOfTheBody) {
+  RunningServer srv;
+  ASSERT_TRUE(srv.ready());
+  auto c = srv.client();
+  auto r = c.Put("/api/scribbles?source=my%20strokes.json", one_stroke_json(99999, "#ff0000"), kJson);
+  ASSERT_EQ(r->status, 400);
+  const std::string e = parse_body(r)["error"];
+  EXPECT_EQ(e.rfind("my strokes.json", 0), 0u) << e;
+  EXPECT_EQ(e.find("request body"), std::string::npos) << e;
+}
+
+TEST(Http, LabelsAreTheLeadingLabelPerVertex) {
+  RunningServer srv;
+  ASSERT_TRUE(srv.ready());
+  auto c = srv.client();
+  const Mesh m = server_mesh();
+  auto none = c.Get("/api/labels");
+  ASSERT_EQ(none->status, 200);
+  ASSERT_EQ(none->body.size(), 4u * 642u);
+  for (size_t v = 0; v < 642; ++v) ASSERT_EQ(reinterpret_cast<const std::int32_t*>(none->body.data())[v], -1);
+  auto r = c.Put("/api/scribbles", two_strokes_json(m, "#ff0000", "#0000ff"), kJson);
+  ASSERT_EQ(r->status, 200);
+  const json st = parse_body(r);
+  ASSERT_EQ(st["label_colors"], json({"#ff0000", "#0000ff"}));
+  auto got = c.Get("/api/labels");
+  const std::int32_t* l = reinterpret_cast<const std::int32_t*>(got->body.data());
+  const std::string rgb = c.Get("/api/colors")->body;
+  // The label of each vertex is the color that leads there: red where red > blue.
+  for (size_t v = 0; v < 642; ++v) {
+    const int red = static_cast<unsigned char>(rgb[3 * v]), blue = static_cast<unsigned char>(rgb[3 * v + 2]);
+    if (std::abs(red - blue) < 4) continue;
+    ASSERT_EQ(l[v], red > blue ? 0 : 1) << "vertex " << v;
+  }
+  // The stroke's own faces carry its label.
+  for (int k : m.triangles[0]) EXPECT_EQ(l[k], 0);
+}
+
+TEST(Http, FaviconIsServed) {
+  RunningServer srv;
+  auto c = srv.client();
+  for (const char* path : {"/favicon.ico", "/favicon.svg"}) {
+    auto r = c.Get(path);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200) << path;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "image/svg+xml");
+    EXPECT_EQ(r->body.rfind("<svg", 0), 0u);
+  }
+}
+
 TEST(Http, MethodSwitch) {
   RunningServer srv;
   ASSERT_TRUE(srv.ready());

@@ -315,6 +315,32 @@ TEST(SessionStore, ResumesValidScribblesAndSetsBadOnesAside) {
   EXPECT_EQ(read_text(dir + "/scribbles.previous.json"), two_strokes_json(m));
 }
 
+TEST(SessionStore, AnotherMeshsScribblesAreNotResumed) {
+  const std::string dir = temp_dir();
+  const Mesh a = server_mesh();
+  {
+    Session s(a, parse_scribbles(two_strokes_json(a)), options_in(dir));
+    EXPECT_EQ(s.mesh_hash().size(), 16u);
+    EXPECT_EQ(server::recorded_mesh_hash(dir), s.mesh_hash());
+  }
+  // Same mesh: resumed.
+  std::string warning;
+  ASSERT_TRUE(server::resume_scribbles(dir, a, &warning));
+  // A different mesh with as many faces (the ids would all be in range): not resumed, kept.
+  Mesh b = a;
+  for (Vec3& p : b.positions) p *= 2.0;
+  EXPECT_FALSE(server::resume_scribbles(dir, b, &warning));
+  EXPECT_NE(warning.find("another mesh"), std::string::npos) << warning;
+  EXPECT_FALSE(file_exists(dir + "/scribbles.json"));
+  const std::string aside = dir + "/scribbles.mesh-" + server::recorded_mesh_hash(dir) + ".json";
+  EXPECT_TRUE(file_exists(aside)) << aside;
+  EXPECT_EQ(parse_scribbles(read_text(aside)).strokes.size(), 2u);
+  // The new mesh's session then records its own hash.
+  Session s(b, Scribbles{}, options_in(dir));
+  EXPECT_EQ(server::recorded_mesh_hash(dir), s.mesh_hash());
+  EXPECT_NE(server::recorded_mesh_hash(dir), "");
+}
+
 // ---------------------------------------------------------------- static files
 
 TEST(StaticFiles, ResolvesOnlyRegularFilesInsideTheFolder) {
