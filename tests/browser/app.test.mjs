@@ -198,7 +198,7 @@ test('the eyedropper picks the color under the cursor', async () => {
   await page.keyboard.press('i');
   const b = await canvasBox();
   await page.mouse.click(b.x + b.width / 2, b.y + b.height / 2);
-  assert.equal(await page.evaluate(() => window.polychrome.color), '#e6194b');
+  await page.waitForFunction(() => window.polychrome.color === '#e6194b', null, { timeout: 10000 });
   assert.equal(await page.locator('#color').inputValue(), '#e6194b');
   await page.keyboard.press('p');
 });

@@ -13,12 +13,23 @@ async function check(res) {
   throw err;
 }
 
+/// fetch() that marks a network failure (the server is not running) as err.unreachable.
+async function request(path, init) {
+  try {
+    return await fetch(path, init);
+  } catch (e) {
+    const err = new Error(`server unreachable (${path})`);
+    err.unreachable = true;
+    throw err;
+  }
+}
+
 export async function getJSON(path) {
-  return (await check(await fetch(path, { cache: 'no-store' }))).json();
+  return (await check(await request(path, { cache: 'no-store' }))).json();
 }
 
 export async function sendJSON(method, path, body) {
-  const res = await fetch(path, {
+  const res = await request(path, {
     method,
     headers: { 'Content-Type': 'application/json' },
     body: body === undefined ? undefined : (typeof body === 'string' ? body : JSON.stringify(body)),
@@ -27,12 +38,28 @@ export async function sendJSON(method, path, body) {
 }
 
 export async function post(path) {
-  return (await check(await fetch(path, { method: 'POST', headers: { 'Content-Type': 'application/json' } }))).json();
+  return (await check(await request(path, { method: 'POST', headers: { 'Content-Type': 'application/json' } }))).json();
 }
 
-export async function getBinary(path) {
-  const res = await check(await fetch(path, { cache: 'no-store' }));
-  return { buffer: await res.arrayBuffer(), version: Number(res.headers.get('X-Polychrome-Version') || 0) };
+/// GET a binary answer; `onProgress(received, total)` follows the download when given.
+export async function getBinary(path, onProgress = null) {
+  const res = await check(await request(path, { cache: 'no-store' }));
+  const version = Number(res.headers.get('X-Polychrome-Version') || 0);
+  const total = Number(res.headers.get('Content-Length') || 0);
+  if (!onProgress || !res.body || !total) return { buffer: await res.arrayBuffer(), version };
+  const out = new Uint8Array(total);
+  const reader = res.body.getReader();
+  let received = 0;
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    if (received + value.length > total) throw new Error(`${path}: more bytes than announced`);
+    out.set(value, received);
+    received += value.length;
+    onProgress(received, total);
+  }
+  if (received !== total) throw new Error(`${path}: ${received} of ${total} bytes received`);
+  return { buffer: out.buffer, version };
 }
 
 /// Decodes GET /api/geometry: header u32 × 6 {'GEOM', 1, V, T, F, 0}, f32 positions[3V],

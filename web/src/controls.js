@@ -14,25 +14,32 @@ export class ViewControls {
     element.addEventListener('wheel', (e) => this.wheel(e), { passive: false });
   }
 
-  /// Frames a bounding sphere, looking along the box's thinnest axis (the largest silhouette),
-  /// slightly from above; +y is up unless y is the thinnest axis (then +z is).
-  frame(center, radius, size = new THREE.Vector3(1, 1, 0)) {
+  /// Frames a box seen from direction `dir` (toward the camera) with the camera's `up`: the
+  /// extent across the view of `positions` (flat xyz; the box's corners when absent) fits, and
+  /// the camera steps back by half the depth.
+  frameBox(box, dir, up, positions = null) {
+    const center = box.getCenter(new THREE.Vector3());
     this.target.copy(center);
-    this.radius = radius;
-    const fov = THREE.MathUtils.degToRad(this.camera.fov);
-    const s = [size.x, size.y, size.z];
-    const thin = s.indexOf(Math.min(...s));
-    // Fit the box's two visible extents into the view, then step back by half its depth.
-    const upAxis = thin === 1 ? 2 : 1, across = 3 - thin - upAxis;
-    const t = Math.tan(fov / 2);
-    const dist = Math.max(s[upAxis] / 2 / t, s[across] / 2 / (t * (this.camera.aspect || 1))) * 1.12 + s[thin] / 2;
-    const view = new THREE.Vector3().setComponent(thin, 1);
-    const up = thin === 1 ? new THREE.Vector3(0, 0, 1) : new THREE.Vector3(0, 1, 0);
-    const dir = view.addScaledVector(up, 0.25).normalize();
-    this.camera.position.copy(center).addScaledVector(dir, dist);
+    this.radius = box.min.distanceTo(box.max) / 2 || 1;
+    const back = dir.clone().normalize();
+    const right = new THREE.Vector3().crossVectors(up, back).normalize();
+    const trueUp = new THREE.Vector3().crossVectors(back, right).normalize();
+    let w = 0, h = 0, d = 0;
+    const c = new THREE.Vector3();
+    const extend = () => {
+      c.sub(center);
+      w = Math.max(w, Math.abs(c.dot(right)));
+      h = Math.max(h, Math.abs(c.dot(trueUp)));
+      d = Math.max(d, Math.abs(c.dot(back)));
+    };
+    if (positions) for (let i = 0; i < positions.length; i += 3) { c.set(positions[i], positions[i + 1], positions[i + 2]); extend(); }
+    else for (let i = 0; i < 8; ++i) { c.set(i & 1 ? box.max.x : box.min.x, i & 2 ? box.max.y : box.min.y, i & 4 ? box.max.z : box.min.z); extend(); }
+    const t = Math.tan(THREE.MathUtils.degToRad(this.camera.fov) / 2);
+    const dist = Math.max(h / t, w / (t * (this.camera.aspect || 1))) * 1.08 + d;
+    this.camera.position.copy(center).addScaledVector(back, dist);
     this.camera.near = dist / 100;
     this.camera.far = dist * 100;
-    this.camera.up.copy(up);
+    this.camera.up.copy(trueUp);
     this.camera.lookAt(this.target);
     this.camera.updateProjectionMatrix();
     this.onChange();
