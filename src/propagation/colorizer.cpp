@@ -118,8 +118,10 @@ struct Colorizer::Impl {
       // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
       field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field,
                                                               propagator ? propagator->ordering() : std::vector<int>{});
+      progress("field", 0.3);
     }
     field = field_solver->solve(valleys).field;
+    progress("field", 0.8);
     // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
     if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
     else penalty.assign(topo.edges.size(), 0.0);
@@ -198,9 +200,11 @@ struct Colorizer::Impl {
     auto t0 = std::chrono::steady_clock::now();
     progress("curvature", 0);
     normals = vertex_normals(mesh, topo);
+    progress("curvature", 0.1);
     CurvatureOptions co;
     co.derivatives = full;
     curvature = principal_curvatures(mesh, topo, normals, co);
+    progress("curvature", 0.8);
     H = polychrome::mean_curvature(curvature);
     median_edge = median_edge_length(mesh, topo);
     min_edge = min_edge_length(mesh, topo);
@@ -219,9 +223,12 @@ struct Colorizer::Impl {
     progress("distances", 0);
     {
       std::vector<DiffusionPyramid> pyr = diffusion_pyramids(spin);
+      progress("distances", 0.3);
       spin.clear();
       spin.shrink_to_fit();
-      similarity = edge_similarity(edge_diffusion_distances(topo, pyr));
+      std::vector<double> d = edge_diffusion_distances(topo, pyr);
+      progress("distances", 0.9);
+      similarity = edge_similarity(d);
     }
     progress("distances", 1);
     timings.distances = seconds_since(t0);

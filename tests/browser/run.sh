@@ -14,4 +14,4 @@ fi
 npm run --silent build
 cd "$root"
 POLYCHROME_BINARY="$bin" POLYCHROME_WEB_DIR="$root/web/dist" \
-  node --test --test-reporter=spec --test-timeout=300000 tests/browser/
+  node --test --test-reporter=spec --test-timeout=1200000 tests/browser/

@@ -150,14 +150,17 @@ for (const m of meshes.filter((x) => !only || only.includes(x.file))) {
     });
 
     test('a feature line lies under the mouse path', async () => {
+      const n = (await settled(page)).features;
       await page.keyboard.press('f');
       const path = segmentOnMesh(ray, cam, cam.height * 0.55, cam.width * 0.08);
       const visited = await dragPath(page, path);
       await page.keyboard.press('p');
       assert.equal((await settled(page)).error, null);
       const saved = await (await fetch(new URL('/api/scribbles', url))).json();
-      const line = saved.feature_lines[saved.feature_lines.length - 1];
-      checkWhere(mesh, ray, cam, line.points, visited, { label: 'feature line' });
+      // A drag across a silhouette is sent as several lines: every point of every one is checked.
+      const added = saved.feature_lines.slice(n);
+      assert.ok(added.reduce((k, l) => k + l.points.length, 0) >= 3, `${added.length} feature lines`);
+      for (const line of added) checkWhere(mesh, ray, cam, line.points, visited, { label: 'feature line', min: 1 });
     });
 
     test('a loaded file is drawn on its points, and the eraser removes the stroke under the cursor', async () => {

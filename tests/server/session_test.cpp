@@ -315,6 +315,27 @@ TEST(SessionStore, ResumesValidScribblesAndSetsBadOnesAside) {
   EXPECT_EQ(read_text(dir + "/scribbles.previous.json"), two_strokes_json(m));
 }
 
+TEST(Session, ProgressMovesWithinTheLongStages) {
+  std::vector<std::pair<std::string, double>> seen;
+  SessionOptions o = options_in("");
+  o.colorizer.progress = [&seen](const std::string& stage, double f) { seen.emplace_back(stage, f); };
+  Session s(server_mesh(), Scribbles{}, o);
+  s.preprocess();
+  for (const char* stage : {"curvature", "distances", "field"}) {
+    double last = -1;
+    bool inside = false;
+    for (const auto& [name, f] : seen)
+      if (name == stage) {
+        inside = inside || (f > 0 && f < 1);
+        if (last >= 0 && f > 0) {
+          EXPECT_GE(f, last) << stage;  // never backwards (0 restarts a stage)
+        }
+        last = f;
+      }
+    EXPECT_TRUE(inside) << stage << " reports no progress between 0 and 1";
+  }
+}
+
 TEST(SessionStore, AnotherMeshsScribblesAreNotResumed) {
   const std::string dir = temp_dir();
   const Mesh a = server_mesh();

@@ -10,7 +10,7 @@ import { decodeGeometry, getBinary, getJSON } from './api.js';
 import { debugOverlays } from './overlays.js';
 import { pick } from './picking.js';
 import { buildMesh, frameView, initScene, resize, showColors } from './scene.js';
-import { report, showProgress, showStatus } from './status.js';
+import { message, report, showProgress, showStatus } from './status.js';
 import { PALETTE, app, view } from './state.js';
 import { reloadState, startPolling } from './sync.js';
 import { findMirrorPlane, initPointer } from './tools.js';
@@ -21,7 +21,8 @@ initUI();
 initPointer();
 app.debug = {
   get camera() { return view.camera; }, get scene() { return view.scene; }, get renderer() { return view.renderer; },
-  pick, frameView, findMirrorPlane, showColors, ...debugOverlays,
+  pick, frameView, findMirrorPlane, showColors, message, ...debugOverlays,
+  shownColors: () => Array.from(view.mesh.geometry.getAttribute('color').array),
 };
 
 async function start() {

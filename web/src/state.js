@@ -38,6 +38,9 @@ export const app = {
   lastError: null,
   loaded: false,
   timings: {},              // page-side timings (download, bounds tree), seconds
+  progressLog: [],          // [stage, fraction] as shown, for the tests
+  retries: 0,               // edits applied again after a 409 (the page was behind)
+  syncPaused: false,        // tests: stop the version polling
 };
 
 /// The scene objects (set by scene.js and overlays.js).

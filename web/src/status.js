@@ -6,6 +6,7 @@ export function fmtSeconds(s) { return s === undefined || s === null ? '–' : s
 
 /// Page-side progress (download, bounds tree): a stage name and a fraction.
 export function showProgress(stage, fraction) {
+  app.progressLog.push([stage.replace(/ [\d.]+ of [\d.]+ MB$/, ''), fraction]);
   document.body.dataset.state = 'loading';
   $('progress').value = fraction;
   setStatusText(`${stage} ${(100 * fraction).toFixed(0)}%`);
@@ -26,6 +27,7 @@ export function showStatus(st) {
   if (!app.online) parts.push('SERVER UNREACHABLE — retrying');
   else if (st.state === 'preprocessing') {
     $('progress').value = st.progress || 0;
+    app.progressLog.push([st.stage, st.progress || 0]);
     parts.push(`preprocessing: ${st.stage} ${(100 * (st.progress || 0)).toFixed(0)}% (${fmtSeconds(st.timings.elapsed)})`);
   } else if (st.state === 'error') {
     parts.push(`preprocessing failed: ${st.error}`);

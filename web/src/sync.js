@@ -62,6 +62,7 @@ export function change(edit, note, options = {}) {
         return;
       } catch (e) {
         if (e.status !== 409 || attempt >= MAX_RETRIES) throw e;
+        ++app.retries;
         await reloadState();  // someone else changed the scribbles: apply the edit to theirs
       }
     }
@@ -86,6 +87,7 @@ export function step(which) {
         return;
       } catch (e) {
         if (e.status !== 409 || !/changed elsewhere/.test(e.message) || attempt >= MAX_RETRIES) throw e;
+        ++app.retries;
         await reloadState();
         if (!(which === 'undo' ? app.status.can_undo : app.status.can_redo)) return message(`nothing to ${which}`);
       }
@@ -124,6 +126,7 @@ function queue(task) {
 export function startPolling() {
   let wasPreprocessing = app.status && app.status.state === 'preprocessing';
   const tick = async () => {
+    if (app.syncPaused) { setTimeout(tick, 200); return; }
     let st = null;
     try {
       st = await getJSON('/api/status');
