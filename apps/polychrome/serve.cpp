@@ -136,7 +136,8 @@ Register reg{{"serve",
                     ->check(CLI::Range(0, 65535));
                 sub.add_option("--host", a->host, "Address to listen on (default 127.0.0.1: this machine only)");
                 sub.add_option("--session-dir", a->session_dir,
-                               "Folder the scribbles are saved to after every change and resumed from (default "
+                               "Folder the scribbles are saved to after every change and resumed from, for the "
+                               "mesh whose content hash its session.json records (default "
                                "$XDG_STATE_HOME/polychrome/sessions/<hash of the mesh path and bytes>, "
                                "~/.local/state/... when XDG_STATE_HOME is unset)");
                 sub.add_option("--web-dir", a->web_dir,
@@ -146,8 +147,9 @@ Register reg{{"serve",
                 sub.add_flag("--log", a->log, "One line per request on stderr");
                 sub.footer(
                     "The URL (http://HOST:PORT/) is the first line of stdout. Endpoints: GET /api/status, "
-                    "GET|PUT /api/scribbles, POST /api/undo, POST /api/redo, GET|PUT /api/method, "
-                    "GET /api/geometry, GET /api/colors, GET /api/valleys, GET /api/mesh.{ply,glb,obj,off}.\n"
+                    "GET|PUT /api/scribbles (?version=N: 409 when stale), POST /api/undo, POST /api/redo, "
+                    "GET|PUT /api/method, GET /api/geometry, GET /api/colors, GET /api/labels, GET /api/valleys, "
+                    "GET /api/mesh.{ply,glb,obj,off}.\n"
                     "Exit status: 0 after Ctrl+C / SIGTERM, 1 bad input or the port is taken, 2 bad usage.");
                 return [a]() { return run_serve(*a); };
               },

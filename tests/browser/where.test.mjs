@@ -222,7 +222,7 @@ function barycentric(p, a, b, c) {
   return [1 - v - w, v, w];
 }
 
-describe('the valleys overlay on fandisk', { skip: skip || (only && !only.includes('fandisk.obj')) }, () => {
+describe('the valleys overlay on fandisk', { skip: skip || (only !== null && !only.includes('fandisk.obj')) }, () => {
   test('covers the vertices `polychrome analyze --show valleys` marks', async () => {
     const meshPath = join(sharedMeshes, 'fandisk.obj');
     const mesh = parseMesh(meshPath);

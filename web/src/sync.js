@@ -49,15 +49,19 @@ const versionParam = () => `version=${app.status ? app.status.version : 0}`;
 /// applied to the current state and applied again after a reload when the server says the page
 /// was behind. `options.source` names the body in the server's error messages.
 export function change(edit, note, options = {}) {
+  const t0 = performance.now();
   return queue(async () => {
     for (let attempt = 0; ; ++attempt) {
       const next = edit(structuredClone(app.scribbles));
       if (!next) return;
       const q = `${versionParam()}${options.source ? `&source=${encodeURIComponent(options.source)}` : ''}`;
       try {
+        const tSend = performance.now();
         const reply = await sendJSON('PUT', `/api/scribbles?${q}`, next);
+        app.timings.lastPut = (performance.now() - tSend) / 1000;  // the server's answer (solve included)
         const { scribbles, ...status } = reply;
         await applyState(status, scribbles);
+        app.timings.lastChange = (performance.now() - t0) / 1000;  // sent → colors shown
         message(note || '');
         return;
       } catch (e) {
