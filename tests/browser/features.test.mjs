@@ -167,6 +167,7 @@ describe('feedback', () => {
     assert.ok(download.length >= 1 && download[download.length - 1] === 1, `download ${download}`);
     assert.ok(tree.length >= 1, 'bounds tree progress shown');
     for (const xs of [download, tree]) for (let i = 1; i < xs.length; ++i) assert.ok(xs[i] >= xs[i - 1], `monotone: ${xs}`);
+    assert.equal(await page.evaluate(() => window.polychrome.bvhInWorker), true, 'the bounds tree was built in the worker');
     const timings = await page.evaluate(() => window.polychrome.timings);
     assert.ok(timings.download >= 0 && timings.boundsTree >= 0 && timings.ready >= timings.download);
   });
@@ -189,11 +190,13 @@ describe('the view', () => {
     await page.keyboard.press('3');
     assert.ok((await camera()).dir[1] < -0.99, 'top looks down');
     await page.keyboard.press('r');
+    const home = await camera();
+    assert.ok(home.up[1] > 0.9 && Math.abs(home.dir[1]) < 0.3, `the reset view looks horizontally: ${home.dir}`);
     const [cx, cy] = await centre();
     await dragPath(page, [[cx - 80, cy], [cx + 80, cy + 30]], { button: 'right' });
-    assert.ok(dist3((await camera()).position, front.position) > 0.1, 'the orbit moved the camera');
+    assert.ok(dist3((await camera()).position, home.position) > 0.1, 'the orbit moved the camera');
     await page.keyboard.press('r');
-    assert.ok(dist3((await camera()).position, front.position) < 1e-9, 'R framed the front view again');
+    assert.ok(dist3((await camera()).position, home.position) < 1e-9, 'R framed the reset view again');
   });
 
   test('a mesh tallest along z opens upright (z up); the up-axis choice overrides it', async () => {

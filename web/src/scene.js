@@ -69,7 +69,7 @@ export const SRGB_TO_LINEAR = new Float32Array(256).map((_, i) => {
 function buildBoundsTree(geom, onProgress) {
   return new Promise((resolve) => {
     let worker;
-    const inThread = () => resolve(new MeshBVH(geom, { indirect: true }));
+    const inThread = () => { app.bvhInWorker = false; resolve(new MeshBVH(geom, { indirect: true })); };
     try {
       worker = new Worker(new URL('bvh-worker.js', document.baseURI), { type: 'module' });
     } catch (_) {
@@ -80,6 +80,7 @@ function buildBoundsTree(geom, onProgress) {
       if (data.progress !== undefined) return onProgress(data.progress);
       worker.terminate();
       if (data.error) return inThread();
+      app.bvhInWorker = true;
       resolve(MeshBVH.deserialize(data.serialized, geom, { setIndex: false }));
     };
     worker.postMessage({ position: geom.attributes.position.array.slice(), index: geom.index.array.slice() });
@@ -109,7 +110,7 @@ export async function buildMesh(g, onProgress = () => {}) {
   app.firstTriangle = first;
   view.bboxDiagonal = geom.boundingBox.min.distanceTo(geom.boundingBox.max) || 1;
   resize();
-  frameView('front');
+  frameView('home');
 
   const cursor = new THREE.Mesh(new THREE.RingGeometry(0.8, 1, 32),
     new THREE.MeshBasicMaterial({ color: 0xffffff, depthTest: false, transparent: true, opacity: 0.8 }));
@@ -127,8 +128,16 @@ export function upAxis() {
   return s.z > 1.15 * Math.max(s.x, s.y) ? 'z' : 'y';
 }
 
-/// Frames the mesh from a preset direction: 'front' (and reset), 'side', 'top', 'back'.
-export function frameView(preset = 'front') {
+/// The reset view: the front or the side, whichever shows the larger silhouette (the camera
+/// looks along the thinner horizontal axis).
+function homePreset() {
+  const s = view.mesh.geometry.boundingBox.getSize(new THREE.Vector3());
+  return upAxis() === 'z' ? (s.x < s.y ? 'side' : 'front') : (s.x < s.z ? 'side' : 'front');
+}
+
+/// Frames the mesh from a preset direction: 'home' (the reset view), 'front', 'side', 'top', 'back'.
+export function frameView(preset = 'home') {
+  if (preset === 'home') preset = homePreset();
   const box = view.mesh.geometry.boundingBox;
   const up = upAxis();
   // Directions toward the camera, and the camera's up, for each preset and up axis.

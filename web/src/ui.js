@@ -184,7 +184,7 @@ export function initUI() {
   $('flat').addEventListener('change', (e) => setFlat(e.target.checked));
   $('method').addEventListener('change', (e) => setMethod(e.target.value));
   $('mirror').addEventListener('change', (e) => setMirror(e.target.value));
-  $('up').addEventListener('change', (e) => { app.up = e.target.value; frameView(app.viewPreset || 'front'); });
+  $('up').addEventListener('change', (e) => { app.up = e.target.value; frameView('home'); });
   for (const b of document.querySelectorAll('[data-view]')) b.addEventListener('click', () => frameView(b.dataset.view));
   $('screenshot').addEventListener('click', screenshot);
   $('download-scribbles').addEventListener('click', () => {
@@ -222,7 +222,7 @@ export function initUI() {
     else if (k === '1') frameView('front');
     else if (k === '2') frameView('side');
     else if (k === '3') frameView('top');
-    else if (k === 'r' || k === 'home') frameView('front');
+    else if (k === 'r' || k === 'home') frameView('home');
     else if (k === 'v') setFlat(!app.flat);
     else if (k === 's') { $('show-strokes').click(); }
     else if ((k === 'delete' || k === 'backspace') && app.selected) deleteStroke(app.selected);
