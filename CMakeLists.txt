@@ -31,6 +31,7 @@ find_package(TBB REQUIRED CONFIG)
 find_package(nanoflann REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(ZLIB REQUIRED)  # the 3MF writer's zip (deflate, crc32)
 
 # Debian's SuiteSparse 5.12 ships no CMake config: find CHOLMOD and UMFPACK by hand.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -60,7 +61,7 @@ add_library(polychrome_core STATIC ${POLYCHROME_CORE_SOURCES})
 target_include_directories(polychrome_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(polychrome_core
   PUBLIC Eigen3::Eigen polychrome_flags
-  PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads)
+  PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads ZLIB::ZLIB)
 target_compile_definitions(polychrome_core PUBLIC EIGEN_MPL2_ONLY)
 
 # ---------------------------------------------------------------- offscreen rendering

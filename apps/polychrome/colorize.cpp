@@ -1,4 +1,5 @@
 // polychrome colorize — scribbles in, colored mesh and labels out.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -9,10 +10,12 @@
 #include "demo.h"
 #include "polychrome/error.h"
 #include "polychrome/io/read_mesh.h"
+#include "polychrome/io/write_3mf.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/memory_budget.h"
 #include "polychrome/propagation/colorizer.h"
 #include "polychrome/propagation/preprocess_cache.h"
+#include "polychrome/regions/crisp_borders.h"
 #include "polychrome/scribbles.h"
 
 namespace polychrome::cli {
@@ -23,6 +26,8 @@ namespace fs = std::filesystem;
 struct ColorizeArgs {
   std::string mesh, scribbles, out, face_labels, vertex_labels, report;
   bool basic = false;
+  bool crisp = false;
+  double scale_to = 0;
   bool no_cache = false;
   std::string cache_dir;
   std::string weights = "global";
@@ -46,6 +51,15 @@ int run_colorize(const ColorizeArgs& a) {
   Scribbles scribbles = read_scribbles(scribble_path);
   validate_scribbles(scribbles, mesh, scribble_path);
   if (scribbles.strokes.empty()) throw InputError(scribble_path, "strokes", "no strokes: nothing to propagate");
+  if (lower_extension(a.out) == ".3mf") {  // refused before the preprocessing, not after it
+    std::vector<std::string> colors;
+    for (const Stroke& st : scribbles.strokes)
+      if (std::find(colors.begin(), colors.end(), stroke_color(st)) == colors.end()) colors.push_back(stroke_color(st));
+    if (static_cast<int>(colors.size()) > kMax3mfLabels)
+      throw InputError(scribble_path, "strokes",
+                       std::to_string(colors.size()) + " stroke colors: a 3MF export takes at most " +
+                           std::to_string(kMax3mfLabels) + " (one extruder per label)");
+  }
 
   ColorizerOptions opt;
   opt.method = a.basic ? Method::Basic : Method::Full;
@@ -67,17 +81,45 @@ int run_colorize(const ColorizeArgs& a) {
     warn(std::to_string(result.uncolored_vertices) +
          " vertices lie in components without any scribble: they keep their input color and label -1");
 
+  const bool three_mf = lower_extension(a.out) == ".3mf";
+  // --crisp: the mesh cut along the region borders; every output face lies in one region.
+  CrispMesh crisp;
+  std::vector<Vec3> crisp_colors;
+  std::vector<int> crisp_vertex_labels;
+  if (a.crisp) {
+    crisp = crisp_borders(mesh, colorizer.last_probabilities());
+    crisp_colors = crisp_vertex_colors(crisp, constraints.label_rgb, result.vertex_colors);
+    const int K = crisp.num_labels;
+    crisp_vertex_labels = result.vertex_labels;
+    for (int v = crisp.num_input_vertices; v < crisp.mesh.num_vertices(); ++v) {
+      const double* row = &crisp.vertex_probabilities[static_cast<size_t>(v) * K];
+      crisp_vertex_labels.push_back(static_cast<int>(std::max_element(row, row + K) - row));
+    }
+  }
+  FaceRegions regions;
+  regions.label_colors = constraints.label_rgb;
+  regions.face_labels = a.crisp ? crisp.triangle_labels : result.face_labels;
+  RegionWriteOptions wopt;
+  wopt.scale_to_mm = a.scale_to;
+
   // Every output is written atomically; if a later one fails, the earlier ones of this run go too.
   std::vector<std::string> written;
   try {
-    write_mesh(a.out, mesh, &result.vertex_colors);
+    if (a.crisp) {
+      write_mesh_regions(a.out, crisp.mesh, &crisp_colors, regions, wopt);
+      if (lower_extension(a.out) == ".obj") written.push_back(fs::path(a.out).replace_extension(".mtl").string());
+    } else if (three_mf) {
+      write_mesh_regions(a.out, mesh, &result.vertex_colors, regions, wopt);
+    } else {
+      write_mesh(a.out, mesh, &result.vertex_colors);
+    }
     written.push_back(a.out);
     if (!a.face_labels.empty()) {
-      write_labels(a.face_labels, result.face_labels);
+      write_labels(a.face_labels, a.crisp ? crisp.triangle_labels : result.face_labels);
       written.push_back(a.face_labels);
     }
     if (!a.vertex_labels.empty()) {
-      write_labels(a.vertex_labels, result.vertex_labels);
+      write_labels(a.vertex_labels, a.crisp ? crisp_vertex_labels : result.vertex_labels);
       written.push_back(a.vertex_labels);
     }
     if (!a.report.empty()) {
@@ -96,6 +138,10 @@ int run_colorize(const ColorizeArgs& a) {
           {"labels", constraints.num_labels()},
           {"label_colors", constraints.label_colors},
           {"uncolored_vertices", result.uncolored_vertices},
+          {"crisp", a.crisp},
+          {"output_vertices", a.crisp ? crisp.mesh.num_vertices() : mesh.num_vertices()},
+          {"output_faces", a.crisp ? crisp.mesh.num_faces() : mesh.num_faces()},
+          {"cut_triangles", crisp.cut_triangles},
           {"preprocess_seconds", preprocess_seconds},
           {"preprocess_cached", outcome.hit},
           {"solve_seconds", result.solve_seconds},
@@ -129,12 +175,26 @@ Register reg{{"colorize",
                                "Scribble file (JSON, format polychrome-scribbles version 1; see README)");
                 sub.add_option("-o,--output", a->out,
                                "Output mesh with vertex colors: .ply (binary), .obj (v x y z r g b), .off (COFF), "
-                               ".glb/.gltf (COLOR_0). Vertex and face order are those of the input")
+                               ".glb/.gltf (COLOR_0), or .3mf (multi-material print: per-triangle extruder for "
+                               "PrusaSlicer / Bambu Studio / OrcaSlicer, Materials-extension colors; at most 16 labels). "
+                               "Vertex and face order are those of the input")
                     ->required();
+                sub.add_flag("--crisp", a->crisp,
+                             "Cut the triangles along the region borders (where the two leading labels' "
+                             "propagated values are equal) so that every output face lies in one region. The "
+                             "input's vertices come first, new vertices after them; faces are triangles, grouped "
+                             "by region. Face colors: PLY face red/green/blue, OBJ usemtl + .mtl beside it, glTF "
+                             "one primitive + material per region, 3MF per-triangle extruder");
+                sub.add_option("--scale-to", a->scale_to,
+                               "3MF: scale so that the longest side of the bounding box is this many millimetres "
+                               "(default: coordinates are millimetres)")
+                    ->check(CLI::PositiveNumber);
                 sub.add_option("--face-labels", a->face_labels,
-                               "Write one label per input face, one per line (PSB .seg format); labels are the "
-                               "distinct stroke colors in order of first appearance, -1 where no scribble reaches");
-                sub.add_option("--vertex-labels", a->vertex_labels, "Write one label per vertex, one per line");
+                               "Write one label per input face (with --crisp: per output face), one per line (PSB "
+                               ".seg format); labels are the distinct stroke colors in order of first appearance, -1 "
+                               "where no scribble reaches");
+                sub.add_option("--vertex-labels", a->vertex_labels,
+                               "Write one label per vertex (with --crisp: per output vertex), one per line");
                 sub.add_flag("--basic", a->basic,
                              "Section 3 only (no valleys / feature-line field); the default is the full method");
                 sub.add_option("--weights", a->weights,
@@ -152,8 +212,9 @@ Register reg{{"colorize",
                     "output file is left behind), 2 bad usage.");
                 return [a]() {
                   const std::string ext = lower_extension(a->out);
-                  if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".glb" && ext != ".gltf")
-                    throw UsageError("--output " + a->out + ": unknown extension (use .ply .obj .off .glb .gltf)");
+                  if (ext != ".ply" && ext != ".obj" && ext != ".off" && ext != ".glb" && ext != ".gltf" && ext != ".3mf")
+                    throw UsageError("--output " + a->out + ": unknown extension (use .ply .obj .off .glb .gltf .3mf)");
+                  if (a->scale_to > 0 && ext != ".3mf") throw UsageError("--scale-to applies to .3mf output only");
                   if (!a->mesh.empty() && a->scribbles.empty())
                     throw UsageError("--scribbles is required when a mesh is given");
                   return run_colorize(*a);

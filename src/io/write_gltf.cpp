@@ -9,6 +9,9 @@
 // and a non-metallic material so viewers show the vertex colors instead of a dark metal
 // (the spec's default material has metallicFactor 1).
 // The buffer is [positions | colors | indices], each part 4-byte aligned.
+// With regions (write_mesh_regions): one primitive and one material per region present (the
+// region's color as baseColorFactor, linear), the triangles of each region in their order, and
+// no COLOR_0 (glTF multiplies it into the material color).
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -19,6 +22,7 @@
 
 #include "mesh_writers.h"
 #include "polychrome/error.h"
+#include "polychrome/io/write_mesh.h"
 
 namespace polychrome::io_detail {
 namespace {
@@ -42,7 +46,8 @@ struct Gltf {
   std::string bin;
 };
 
-Gltf build(const Mesh& mesh, const std::vector<Vec3>* colors) {
+Gltf build(const Mesh& mesh, const std::vector<Vec3>* colors, const FaceRegions* regions) {
+  if (regions) colors = nullptr;
   const size_t nv = mesh.positions.size(), nt = mesh.triangles.size();
   if (nv == 0 || nt == 0) throw InputError("glTF", "mesh", "glTF needs at least one vertex and one triangle");
   if (nv > std::numeric_limits<uint32_t>::max()) throw InputError("glTF", "mesh", "too many vertices for 32-bit indices");
@@ -64,10 +69,32 @@ Gltf build(const Mesh& mesh, const std::vector<Vec3>* colors) {
       for (int k = 0; k < 3; ++k) put(g.bin, static_cast<float>(srgb_to_linear(c[k])));
     colors_bytes = g.bin.size() - positions_bytes;
   }
-  const size_t indices_offset = g.bin.size();
-  for (const Tri& t : mesh.triangles)
-    for (int id : t) put(g.bin, static_cast<uint32_t>(id));
-  const size_t indices_bytes = g.bin.size() - indices_offset;
+  // Index ranges: one for everything, or one per region (labels 0..K-1, then -1).
+  struct Part {
+    int label;
+    size_t offset, bytes, count;
+  };
+  std::vector<Part> parts;
+  if (!regions) {
+    const size_t off = g.bin.size();
+    for (const Tri& t : mesh.triangles)
+      for (int id : t) put(g.bin, static_cast<uint32_t>(id));
+    parts.push_back({-2, off, g.bin.size() - off, 3 * nt});
+  } else {
+    const int K = static_cast<int>(regions->label_colors.size());
+    std::vector<std::vector<int>> by_label(K + 1);
+    for (size_t t = 0; t < nt; ++t) {
+      const int l = regions->face_labels[mesh.triangle_face[t]];
+      by_label[l >= 0 ? l : K].push_back(static_cast<int>(t));
+    }
+    for (int k = 0; k <= K; ++k) {
+      if (by_label[k].empty()) continue;
+      const size_t off = g.bin.size();
+      for (int t : by_label[k])
+        for (int id : mesh.triangles[t]) put(g.bin, static_cast<uint32_t>(id));
+      parts.push_back({k < K ? k : -1, off, g.bin.size() - off, 3 * by_label[k].size()});
+    }
+  }
 
   using nlohmann::json;
   json views = json::array(), accessors = json::array();
@@ -80,24 +107,37 @@ Gltf build(const Mesh& mesh, const std::vector<Vec3>* colors) {
     accessors.push_back({{"bufferView", 1}, {"componentType", 5126}, {"count", nv}, {"type", "VEC3"}});
     attributes["COLOR_0"] = 1;
   }
-  const int index_view = static_cast<int>(views.size());
-  views.push_back({{"buffer", 0}, {"byteOffset", indices_offset}, {"byteLength", indices_bytes}, {"target", 34963}});
-  accessors.push_back({{"bufferView", index_view}, {"componentType", 5125}, {"count", 3 * nt}, {"type", "SCALAR"}});
-  const int index_accessor = static_cast<int>(accessors.size()) - 1;
+  json materials = json::array(), primitives = json::array();
+  const auto material = [&](const Vec3& c, const std::string& name) {
+    materials.push_back({{"name", name},
+                         {"pbrMetallicRoughness", {{"baseColorFactor", {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), 1.0}},
+                                                   {"metallicFactor", 0.0},
+                                                   {"roughnessFactor", 1.0}}},
+                         {"doubleSided", true}});
+    return static_cast<int>(materials.size()) - 1;
+  };
+  for (const Part& part : parts) {
+    const int view = static_cast<int>(views.size());
+    views.push_back({{"buffer", 0}, {"byteOffset", part.offset}, {"byteLength", part.bytes}, {"target", 34963}});
+    accessors.push_back({{"bufferView", view}, {"componentType", 5125}, {"count", part.count}, {"type", "SCALAR"}});
+    int mat;
+    if (part.label == -2) mat = material(Vec3(1, 1, 1), "polychrome");
+    else if (part.label == -1) mat = material(regions->unlabeled_color, "region_none");
+    else mat = material(regions->label_colors[part.label], "region_" + std::to_string(part.label));
+    primitives.push_back({{"attributes", attributes},
+                          {"indices", static_cast<int>(accessors.size()) - 1},
+                          {"material", mat},
+                          {"mode", 4}});
+  }
+  if (parts.size() == 1 && parts[0].label == -2) materials[0].erase("name");  // the plain output as before
 
   g.json = {
       {"asset", {{"version", "2.0"}, {"generator", "polychrome"}}},
       {"scene", 0},
       {"scenes", json::array({{{"nodes", {0}}}})},
       {"nodes", json::array({{{"mesh", 0}}})},
-      {"materials", json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
-                                                            {"metallicFactor", 0.0},
-                                                            {"roughnessFactor", 1.0}}},
-                                  {"doubleSided", true}}})},
-      {"meshes", json::array({{{"primitives", json::array({{{"attributes", attributes},
-                                                            {"indices", index_accessor},
-                                                            {"material", 0},
-                                                            {"mode", 4}}})}}})},
+      {"materials", materials},
+      {"meshes", json::array({{{"primitives", primitives}}})},
       {"bufferViews", views},
       {"accessors", accessors},
       {"buffers", json::array({{{"byteLength", g.bin.size()}}})},
@@ -127,8 +167,8 @@ std::string base64(const std::string& in) {
 
 }  // namespace
 
-void write_glb(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors) {
-  Gltf g = build(mesh, colors);
+void write_glb(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors, const WriteExtras& extras) {
+  Gltf g = build(mesh, colors, extras.regions);
   std::string json = g.json.dump();
   while (json.size() % 4) json.push_back(' ');   // JSON chunk: padded with spaces
   while (g.bin.size() % 4) g.bin.push_back('\0');  // BIN chunk: padded with zeros
@@ -149,8 +189,8 @@ void write_glb(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
   os.write(g.bin.data(), static_cast<std::streamsize>(g.bin.size()));
 }
 
-void write_gltf(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors) {
-  Gltf g = build(mesh, colors);
+void write_gltf(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors, const WriteExtras& extras) {
+  Gltf g = build(mesh, colors, extras.regions);
   g.json["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(g.bin);
   const std::string json = g.json.dump(1);
   os.write(json.data(), static_cast<std::streamsize>(json.size()));

@@ -7,6 +7,7 @@
 #include <bit>
 #include <cctype>
 #include <charconv>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -72,7 +73,14 @@ double clamp01(double c) { return c > 0.0 ? (c < 1.0 ? c : 1.0) : 0.0; }  // NaN
 
 }  // namespace
 
-void write_ply(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors) {
+/// The color of face f's region.
+static Vec3 region_color(const FaceRegions& r, int f) {
+  const int l = r.face_labels[f];
+  return l >= 0 ? r.label_colors[l] : r.unlabeled_color;
+}
+
+void write_ply(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors, const WriteExtras& extras) {
+  const FaceRegions* regions = extras.regions;
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
   int largest = 0;
   for (int f = 0; f < nf; ++f) largest = std::max(largest, mesh.face_size(f));
@@ -88,8 +96,9 @@ void write_ply(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
   out.text("element face ");
   out.integer(nf);
   // A uchar count holds faces of up to 255 vertices; larger polygons need an int count.
-  out.text(largest <= 255 ? "\nproperty list uchar int vertex_indices\nend_header\n"
-                          : "\nproperty list int int vertex_indices\nend_header\n");
+  out.text(largest <= 255 ? "\nproperty list uchar int vertex_indices\n" : "\nproperty list int int vertex_indices\n");
+  if (regions) out.text("property uchar red\nproperty uchar green\nproperty uchar blue\n");
+  out.text("end_header\n");
   for (int v = 0; v < nv; ++v) {
     const Vec3& p = mesh.positions[v];
     for (int k = 0; k < 3; ++k) {
@@ -109,14 +118,42 @@ void write_ply(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
     if (largest <= 255) out.raw(static_cast<unsigned char>(n));
     else out.raw(static_cast<int32_t>(n));
     for (int k = mesh.face_offsets[f]; k < mesh.face_offsets[f + 1]; ++k) out.raw(static_cast<int32_t>(mesh.face_vertices[k]));
+    if (regions) {
+      const Vec3 c = region_color(*regions, f);
+      for (int k = 0; k < 3; ++k) out.raw(to_byte(c[k]));
+    }
     out.end_record();
   }
   out.flush();
 }
 
-void write_obj(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors) {
+void write_mtl(std::ostream& os, const FaceRegions& regions) {
+  Out out(os);
+  out.text("# written by polychrome: one material per region\n");
+  const auto material = [&](const std::string& name, const Vec3& c) {
+    out.text("newmtl ");
+    out.text(name);
+    out.text("\nKd");
+    for (int k = 0; k < 3; ++k) {
+      out.ch(' ');
+      out.number6(clamp01(c[k]));
+    }
+    out.text("\nKa 0 0 0\nKs 0 0 0\nd 1\nillum 1\n\n");
+  };
+  for (size_t k = 0; k < regions.label_colors.size(); ++k) material("region_" + std::to_string(k), regions.label_colors[k]);
+  material("region_none", regions.unlabeled_color);
+  out.flush();
+}
+
+void write_obj(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors, const WriteExtras& extras) {
   Out out(os);
   out.text("# written by polychrome\n");
+  if (extras.regions && !extras.mtl_name.empty()) {
+    out.text("mtllib ");
+    out.text(extras.mtl_name);
+    out.ch('\n');
+  }
+  int current = -2;  // the region of the last `usemtl`
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     const Vec3& p = mesh.positions[v];
     out.text("v ");
@@ -136,6 +173,10 @@ void write_obj(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
     out.end_record();
   }
   for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (extras.regions && extras.regions->face_labels[f] != current) {
+      current = extras.regions->face_labels[f];
+      out.text(current >= 0 ? "usemtl region_" + std::to_string(current) + "\n" : std::string("usemtl region_none\n"));
+    }
     out.ch('f');
     for (int k = mesh.face_offsets[f]; k < mesh.face_offsets[f + 1]; ++k) {
       out.ch(' ');
@@ -147,7 +188,7 @@ void write_obj(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
   out.flush();
 }
 
-void write_off(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors) {
+void write_off(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colors, const WriteExtras&) {
   Out out(os);
   out.text(colors ? "COFF\n" : "OFF\n");
   out.integer(mesh.num_vertices());
@@ -186,7 +227,7 @@ void write_off(std::ostream& os, const Mesh& mesh, const std::vector<Vec3>* colo
 
 namespace {
 
-using Writer = void (*)(std::ostream&, const Mesh&, const std::vector<Vec3>*);
+using Writer = void (*)(std::ostream&, const Mesh&, const std::vector<Vec3>*, const WriteExtras&);
 
 Writer writer_for(const std::string& format) {
   if (format == "ply") return write_ply;
@@ -195,6 +236,24 @@ Writer writer_for(const std::string& format) {
   if (format == "glb") return write_glb;
   if (format == "gltf") return write_gltf;
   return nullptr;
+}
+
+std::string extension_of(const std::string& path) {
+  std::string ext;
+  const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+void check_regions(const std::string& target, const Mesh& mesh, const FaceRegions& r) {
+  if (r.face_labels.size() != static_cast<size_t>(mesh.num_faces()))
+    throw InputError(target, "regions", std::to_string(r.face_labels.size()) + " face labels for " +
+                                            std::to_string(mesh.num_faces()) + " faces");
+  for (int l : r.face_labels)
+    if (l < -1 || l >= static_cast<int>(r.label_colors.size()))
+      throw InputError(target, "regions", "face label " + std::to_string(l) + " has no color (" +
+                                              std::to_string(r.label_colors.size()) + " labels)");
 }
 
 /// The colors to write: the given ones, else the mesh's own, else none. Checks their count.
@@ -228,15 +287,62 @@ void check_mesh(const std::string& target, const std::string& format, const Mesh
 
 void write_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3>* vertex_colors) {
   using namespace io_detail;
-  std::string ext;
-  const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) ext = path.substr(dot + 1);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = extension_of(path);
   const Writer writer = writer_for(ext);
   if (!writer) throw InputError(path, "", "unknown output format '." + ext + "' (expected .ply, .obj, .off, .glb or .gltf)");
   const std::vector<Vec3>* colors = pick_colors(path, mesh, vertex_colors);
   check_mesh(path, ext, mesh);
-  atomic_write(path, [&](std::ostream& os) { writer(os, mesh, colors); });
+  atomic_write(path, [&](std::ostream& os) { writer(os, mesh, colors, WriteExtras{}); });
+}
+
+void write_mesh_regions(const std::string& path, const Mesh& mesh, const std::vector<Vec3>* vertex_colors,
+                        const FaceRegions& regions, const RegionWriteOptions& options) {
+  using namespace io_detail;
+  const std::string ext = extension_of(path);
+  const Writer writer = ext == "3mf" ? write_3mf : writer_for(ext);
+  if (!writer)
+    throw InputError(path, "", "unknown output format '." + ext + "' (expected .ply, .obj, .off, .glb, .gltf or .3mf)");
+  const std::vector<Vec3>* colors = pick_colors(path, mesh, vertex_colors);
+  check_mesh(path, ext == "3mf" ? "glb" : ext, mesh);  // 3MF: like glTF, triangles with float-range coordinates
+  check_regions(path, mesh, regions);
+  WriteExtras extras;
+  extras.regions = &regions;
+  extras.scale_to_mm = options.scale_to_mm;
+  if (ext != "obj") {
+    atomic_write(path, [&](std::ostream& os) { writer(os, mesh, colors, extras); });
+    return;
+  }
+  // OBJ: NAME.mtl beside NAME.obj, referenced by its file name; the .mtl goes first and is
+  // removed again when the .obj cannot be written.
+  const size_t slash = path.find_last_of('/');
+  const std::string stem = path.substr(0, path.size() - ext.size() - 1);
+  const std::string mtl_path = stem + ".mtl";
+  extras.mtl_name = mtl_path.substr(slash == std::string::npos ? 0 : slash + 1);
+  atomic_write(mtl_path, [&](std::ostream& os) { write_mtl(os, regions); });
+  try {
+    atomic_write(path, [&](std::ostream& os) { writer(os, mesh, colors, extras); });
+  } catch (...) {
+    std::remove(mtl_path.c_str());
+    throw;
+  }
+}
+
+std::string write_mesh_regions_to_string(const std::string& format, const Mesh& mesh,
+                                         const std::vector<Vec3>* vertex_colors, const FaceRegions& regions,
+                                         const RegionWriteOptions& options) {
+  using namespace io_detail;
+  const Writer writer = format == "3mf" ? write_3mf : writer_for(format);
+  if (!writer) throw InputError("'" + format + "': unknown output format (expected ply, obj, off, glb, gltf or 3mf)");
+  const std::string target = "<" + format + " output>";
+  const std::vector<Vec3>* colors = pick_colors(target, mesh, vertex_colors);
+  check_mesh(target, format == "3mf" ? "glb" : format, mesh);
+  check_regions(target, mesh, regions);
+  WriteExtras extras;
+  extras.regions = &regions;
+  extras.scale_to_mm = options.scale_to_mm;
+  std::ostringstream os(std::ios::binary);
+  writer(os, mesh, colors, extras);
+  return std::move(os).str();
 }
 
 std::string write_mesh_to_string(const std::string& format, const Mesh& mesh, const std::vector<Vec3>* vertex_colors) {
@@ -247,7 +353,7 @@ std::string write_mesh_to_string(const std::string& format, const Mesh& mesh, co
   const std::vector<Vec3>* colors = pick_colors(target, mesh, vertex_colors);
   check_mesh(target, format, mesh);
   std::ostringstream os(std::ios::binary);
-  writer(os, mesh, colors);
+  writer(os, mesh, colors, WriteExtras{});
   return std::move(os).str();
 }
 

@@ -26,6 +26,36 @@ void write_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec
 /// or "gltf".
 std::string write_mesh_to_string(const std::string& format, const Mesh& mesh, const std::vector<Vec3>* vertex_colors);
 
+/// Regions for the writers: every face lies in one region (e.g. the output of crisp_borders).
+struct FaceRegions {
+  std::vector<int> face_labels;    ///< #F: label 0..K-1 of each input face, -1 for none
+  std::vector<Vec3> label_colors;  ///< K region colors, sRGB in [0,1]
+  Vec3 unlabeled_color{0.5, 0.5, 0.5};  ///< the color of faces with label -1
+};
+
+struct RegionWriteOptions {
+  /// 3MF only: scale uniformly so that the longest side of the bounding box is this many
+  /// millimetres (0: coordinates are written as millimetres unchanged).
+  double scale_to_mm = 0;
+};
+
+/// Like write_mesh, and every face carries its region: .ply adds face `red green blue`
+/// properties (vertex colors stay); .obj writes `mtllib NAME.mtl` and one `usemtl region_k`
+/// wherever the region changes (one per region when faces are grouped by region, as crisp
+/// output is), with NAME.mtl (`Kd` = the region color) written beside it (both files
+/// atomically; a failure leaves neither); .glb / .gltf write one primitive and one material
+/// (baseColorFactor = the region color, linear) per region, without COLOR_0 (it would multiply
+/// the material color); .off as write_mesh; .3mf (see write_3mf.h) the multi-material package.
+/// Throws InputError when face_labels is not #F long or a label has no color.
+void write_mesh_regions(const std::string& path, const Mesh& mesh, const std::vector<Vec3>* vertex_colors,
+                        const FaceRegions& regions, const RegionWriteOptions& options = {});
+
+/// The same into a string; format "ply", "obj" (usemtl lines, no mtllib: there is no file to
+/// name), "off", "glb", "gltf" or "3mf".
+std::string write_mesh_regions_to_string(const std::string& format, const Mesh& mesh,
+                                         const std::vector<Vec3>* vertex_colors, const FaceRegions& regions,
+                                         const RegionWriteOptions& options = {});
+
 /// One integer per line (the PSB .seg format).
 void write_labels(const std::string& path, const std::vector<int>& labels);
 
