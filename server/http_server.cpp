@@ -14,6 +14,7 @@
 #include <sys/socket.h>
 #include <nlohmann/json.hpp>
 
+#include "exports.h"
 #include "polychrome/error.h"
 #include "static_files.h"
 
@@ -251,17 +252,22 @@ void HttpServer::Impl::routes() {
              send_json(res, {{"triangles", s.valley_triangles()}});
            }));
 
-  http.Get(R"(/api/mesh\.(ply|glb|obj|off))", guarded([&s](const Request& req, Response& res) {
+  http.Get(R"(/api/mesh\.(ply|glb|obj|off|3mf))", guarded([&s](const Request& req, Response& res) {
              const std::string fmt = req.matches[1];
-             const std::string bytes = s.export_mesh(fmt);
+             // crisp=1: the mesh cut along the region borders; 3MF: per-triangle extruders (exports.cpp).
+             const bool crisp = req.get_param_value("crisp") == "1";
+             const std::string bytes = crisp || fmt == "3mf" ? export_regions(s, fmt, crisp) : s.export_mesh(fmt);
              std::string name = s.options().mesh_name;
              for (char& c : name)
                if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-             res.set_header("Content-Disposition", "attachment; filename=\"" + name + "-colored." + fmt + "\"");
+             res.set_header("Content-Disposition",
+                            "attachment; filename=\"" + name + (crisp ? "-crisp." : "-colored.") + fmt + "\"");
              const char* type = fmt == "glb" ? "model/gltf-binary" : fmt == "ply" ? "application/x-ply"
-                                                                                    : "text/plain";
+                                 : fmt == "3mf" ? "model/3mf" : "text/plain";
              res.set_content(bytes.data(), bytes.size(), type);
            }));
+
+  add_export_routes(http, s);  // /api/crisp-geometry (exports.cpp)
 
   http.Get(R"(/api/.*)", [](const Request& req, Response& res) {
     send_error(res, 404, "no such endpoint: GET " + req.path);

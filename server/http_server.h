@@ -8,7 +8,10 @@
 //   GET  /api/geometry        binary positions, triangles, triangle → face (Session::geometry_binary)
 //   GET  /api/colors          binary RGB8 per vertex (header X-Polychrome-Version)
 //   GET  /api/valleys         {"triangles": [...]} where valleys / feature lines pass
-//   GET  /api/mesh.ply .glb .obj .off   the colored mesh, as `polychrome colorize` writes it
+//   GET  /api/mesh.ply .glb .obj .off   the colored mesh, as `polychrome colorize` writes it;
+//                             ?crisp=1: cut along the region borders, with face colors (exports.h)
+//   GET  /api/mesh.3mf        multi-material 3MF (per-triangle extruder; ?crisp=1 as above)
+//   GET  /api/crisp-geometry  binary crisp mesh + per-triangle labels (crisp_geometry_binary)
 //   GET  /...                 the app (static files from the web folder only)
 // Errors are {"error": "..."} with 400 bad input, 403 foreign host/origin, 404, 405, 409,
 // 413 body over the limit, 415 not JSON, 500 solver failure, 503 still preprocessing.

@@ -467,6 +467,36 @@ std::string Session::export_mesh(const std::string& format) const {
   return write_mesh_to_string(format, mesh_, &c);
 }
 
+Session::RegionsInput Session::regions_input() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const Impl& im = *impl_;
+  if (!im.colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  if (!im.colored) throw NotReadyError("the current scribbles have no propagation: " + im.solve_error);
+  RegionsInput r;
+  r.colors = im.colors;
+  r.version = im.version;
+  const Scribbles& s = im.current();
+  if (s.strokes.empty()) {  // no labels: every vertex uncolored
+    r.probabilities.colored.assign(mesh_.num_vertices(), 0);
+    r.probabilities.uncolored = mesh_.num_vertices();
+    return r;
+  }
+  r.probabilities = im.colorizer->last_probabilities();
+  std::vector<std::string> names;
+  for (const Stroke& st : s.strokes) {
+    const std::string c = stroke_color(st);
+    if (std::find(names.begin(), names.end(), c) != names.end()) continue;
+    names.push_back(c);
+    Vec3 rgb;
+    for (int k = 0; k < 3; ++k) rgb[k] = std::stoi(c.substr(1 + 2 * k, 2), nullptr, 16) / 255.0;
+    r.label_rgb.push_back(rgb);
+  }
+  if (static_cast<int>(r.label_rgb.size()) != r.probabilities.num_labels)
+    throw SolverError("the propagation has " + std::to_string(r.probabilities.num_labels) + " labels for " +
+                      std::to_string(r.label_rgb.size()) + " stroke colors");
+  return r;
+}
+
 std::string Session::geometry_binary() const {
   const std::uint32_t V = static_cast<std::uint32_t>(mesh_.num_vertices());
   const std::uint32_t T = static_cast<std::uint32_t>(mesh_.num_triangles());

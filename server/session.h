@@ -89,6 +89,18 @@ class Session {
   /// then f32 positions[3V], u32 triangles[3T], u32 triangle_face[T].
   std::string geometry_binary() const;
 
+  /// What the region exports (server/exports.cpp) need, copied under the lock: the current
+  /// propagation's probabilities (#V × K; K = 0 without strokes), the K label colors (stroke
+  /// colors in order of first appearance) and the vertex colors. NotReadyError while
+  /// preprocessing or when the current scribbles could not be propagated.
+  struct RegionsInput {
+    LabelProbabilities probabilities;
+    std::vector<Vec3> label_rgb;
+    std::vector<Vec3> colors;
+    long version = 0;
+  };
+  RegionsInput regions_input() const;
+
   const Mesh& mesh() const { return mesh_; }
   const SessionOptions& options() const { return options_; }
   /// The file the scribbles are saved to ("" when not saved).
