@@ -24,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ColorizeArgs {
-  std::string mesh, scribbles, out, face_labels, vertex_labels, report;
+  std::string mesh, scribbles, out, face_labels, vertex_labels, face_sources, report;
   bool basic = false;
   bool crisp = false;
   double scale_to = 0;
@@ -122,6 +122,17 @@ int run_colorize(const ColorizeArgs& a) {
       write_labels(a.vertex_labels, a.crisp ? crisp_vertex_labels : result.vertex_labels);
       written.push_back(a.vertex_labels);
     }
+    if (!a.face_sources.empty()) {
+      std::vector<int> sources(mesh.num_faces());
+      if (a.crisp) {
+        sources.resize(crisp.source_triangle.size());
+        for (size_t t = 0; t < sources.size(); ++t) sources[t] = mesh.triangle_face[crisp.source_triangle[t]];
+      } else {
+        for (int f = 0; f < mesh.num_faces(); ++f) sources[f] = f;
+      }
+      write_labels(a.face_sources, sources);
+      written.push_back(a.face_sources);
+    }
     if (!a.report.empty()) {
       const PreprocessTimings& t = colorizer.timings();
       nlohmann::json r = {
@@ -195,6 +206,9 @@ Register reg{{"colorize",
                                "where no scribble reaches");
                 sub.add_option("--vertex-labels", a->vertex_labels,
                                "Write one label per vertex (with --crisp: per output vertex), one per line");
+                sub.add_option("--face-sources", a->face_sources,
+                               "Write for every output face the input face it lies in, one per line (with --crisp; "
+                               "without it, 0..F-1)");
                 sub.add_flag("--basic", a->basic,
                              "Section 3 only (no valleys / feature-line field); the default is the full method");
                 sub.add_option("--weights", a->weights,
