@@ -1,5 +1,6 @@
 // polychrome analyze — what the algorithm sees, as a colored mesh (or a picture of one):
-// mean curvature, edge similarities, valley triangles, the feature-line field.
+// mean curvature, edge similarities, valley triangles, the feature-line field, and where the
+// propagation of given strokes is least sure (the label margin: "scribble here next").
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -14,6 +15,7 @@
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/label_margin.h"
 #include "polychrome/scribbles.h"
 #include "render_args.h"
 
@@ -143,6 +145,25 @@ std::vector<Vec3> show_field(const Colorizer& c) {
   return out;
 }
 
+/// The margin between each vertex's two leading labels' propagated values after colorizing the
+/// strokes (label_margin.h): viridis over [0, 1], dark = uncertain; gray where no stroke reaches.
+/// Lists the largest uncertain regions (margin < 0.2) on stderr, where a next stroke helps most.
+std::vector<Vec3> show_uncertainty(Colorizer& c, const Scribbles& scribbles, const std::string& path) {
+  if (scribbles.strokes.empty()) throw InputError(path.empty() ? "--scribbles" : path, "strokes", "--show uncertainty needs strokes");
+  c.colorize(scribbles);
+  const LabelMargin lm = label_margin(c.mesh(), c.topology(), c.last_probabilities());
+  std::vector<Vec3> out(lm.margin.size(), kUndefined);
+  for (size_t v = 0; v < lm.margin.size(); ++v)
+    if (std::isfinite(lm.margin[v])) out[v] = sequential(lm.margin[v]);
+  info("uncertainty: margin P1 - P2 (dark = uncertain), " + std::to_string(lm.regions.size()) +
+       " regions with margin < 0.2 (largest first):");
+  for (const UncertainRegion& r : lm.regions)
+    info("  center (" + fixed(r.center.x()) + ", " + fixed(r.center.y()) + ", " + fixed(r.center.z()) + ") vertex " +
+         std::to_string(r.center_vertex) + ", radius " + fixed(r.radius) + ", area " + fixed(r.area) +
+         ", min margin " + fixed(r.min_margin));
+  return out;
+}
+
 int run_analyze(const AnalyzeArgs& a) {
   Mesh mesh = read_mesh(a.mesh);
   Scribbles scribbles;
@@ -160,6 +181,7 @@ int run_analyze(const AnalyzeArgs& a) {
   std::vector<Vec3> colors = a.show == "curvature"    ? show_curvature(c)
                              : a.show == "similarity" ? show_similarity(c, a.basic)
                              : a.show == "valleys"    ? show_valleys(c)
+                             : a.show == "uncertainty" ? show_uncertainty(c, scribbles, a.scribbles)
                                                       : show_field(c);
   if (lower_extension(a.out) == ".png")
     render_png(mesh, &colors, a.render, a.out);
@@ -169,7 +191,8 @@ int run_analyze(const AnalyzeArgs& a) {
 }
 
 Register reg{{"analyze",
-              "Show what the algorithm sees: curvature, similarity, valleys or the feature-line field as vertex colors",
+              "Show what the algorithm sees: curvature, similarity, valleys, the feature-line field or the "
+              "propagation's uncertainty as vertex colors",
               [](CLI::App& sub) -> std::function<int()> {
                 auto a = std::make_shared<AnalyzeArgs>();
                 sub.add_option("mesh", a->mesh, "Input mesh: .obj .ply .off .stl .gltf .glb")->required();
@@ -182,11 +205,15 @@ Register reg{{"analyze",
                                "at the 98th percentile of |H|; similarity: per vertex the smallest similarity of its "
                                "edges, s(1-P) (Eq. 8; s of Eq. 2 with --basic), viridis from the 2nd to the 98th "
                                "percentile, dark = a barrier; valleys: vertices of valley triangles red on gray; "
-                               "field: the feature-line field F as (F+1)/2, gray where undefined")
+                               "field: the feature-line field F as (F+1)/2, gray where undefined; uncertainty: after colorizing "
+                               "--scribbles, the margin between each vertex's two leading labels' propagated values, "
+                               "viridis over [0, 1], dark = uncertain (the largest uncertain regions, where a next "
+                               "stroke helps most, are listed on stderr)")
                     ->required()
-                    ->check(CLI::IsMember({"curvature", "similarity", "valleys", "field"}));
+                    ->check(CLI::IsMember({"curvature", "similarity", "valleys", "field", "uncertainty"}));
                 sub.add_option("-s,--scribbles", a->scribbles,
-                               "Scribble file whose feature_lines count as valleys (Fig. 9); strokes are ignored");
+                               "Scribble file whose feature_lines count as valleys (Fig. 9); its strokes are used by --show "
+                               "uncertainty only");
                 sub.add_flag("--basic", a->basic, "Section 3 only: no valleys, field or penalties");
                 add_render_options(sub, a->render);
                 sub.footer(

@@ -1,0 +1,48 @@
+// polychrome — "scribble here next": how sure the propagation is at each vertex (the margin
+// between its two leading labels' propagated values) and the largest uncertain regions.
+#pragma once
+
+#include <vector>
+
+#include "polychrome/mesh.h"
+#include "polychrome/propagation/label_propagation.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+struct MarginOptions {
+  /// A vertex is uncertain where its margin is below this (probabilities sum to 1, so the
+  /// margin is in [0, 1]; 0.2 = the leading label has less than 0.6 against the second's 0.4).
+  double threshold = 0.2;
+  /// Regions are returned largest first, at most this many.
+  int max_regions = 8;
+  /// Regions smaller than this share of the colored surface area are dropped.
+  double min_area_fraction = 0.001;
+};
+
+/// One connected region of uncertain vertices.
+struct UncertainRegion {
+  double area = 0;        ///< Σ vertex (Voronoi) areas of its vertices
+  int center_vertex = -1; ///< the region's vertex nearest its area-weighted centroid
+  Vec3 center = Vec3::Zero();  ///< that vertex's position (on the surface, inside the region)
+  double radius = 0;      ///< largest distance from `center` to a vertex of the region
+  double min_margin = 1;  ///< the smallest margin inside it
+  std::vector<int> vertices;  ///< its vertices, sorted
+};
+
+struct LabelMargin {
+  /// #V: P_first − P_second of the vertex's propagated values; 1 where only one label exists,
+  /// NaN where no scribble reaches (uncolored components).
+  std::vector<double> margin;
+  /// Connected (over mesh edges) regions of vertices with margin < threshold, largest area first.
+  std::vector<UncertainRegion> regions;
+};
+
+/// Per-vertex margins of a propagation result (#V; NaN for uncolored vertices).
+std::vector<double> label_margins(const LabelProbabilities& lp);
+
+/// The margins and the largest uncertain regions of `lp` on `mesh`.
+LabelMargin label_margin(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
+                         const MarginOptions& options = {});
+
+}  // namespace polychrome
