@@ -251,6 +251,14 @@ void HttpServer::Impl::routes() {
              send_json(res, {{"triangles", s.valley_triangles()}});
            }));
 
+  http.Get("/api/labels", guarded([&s](const Request&, Response& res) {
+             res.set_content(s.labels_json(), "application/json");
+           }));
+
+  http.Get("/api/uncertainty", guarded([&s](const Request&, Response& res) {
+             res.set_content(s.uncertainty_json(), "application/json");
+           }));
+
   http.Get(R"(/api/mesh\.(ply|glb|obj|off))", guarded([&s](const Request& req, Response& res) {
              const std::string fmt = req.matches[1];
              const std::string bytes = s.export_mesh(fmt);

@@ -15,6 +15,7 @@
 
 #include "polychrome/error.h"
 #include "polychrome/io/write_mesh.h"
+#include "polychrome/propagation/label_margin.h"
 
 namespace polychrome::server {
 
@@ -135,6 +136,8 @@ struct Session::Impl {
   int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
+  std::vector<int> face_labels;             // #F of the current solve (empty without strokes)
+  std::vector<std::string> label_colors;    // label k's stroke color
 
   std::string save_error;
   bool saved = false;
@@ -163,6 +166,8 @@ struct Session::Impl {
       }
       if (s.strokes.empty()) {
         colors = default_colors(mesh);
+        face_labels.clear();
+        label_colors.clear();
         constrained_vertices = labels = 0;
         uncolored_vertices = mesh.num_vertices();
         solve_seconds = 0;
@@ -173,6 +178,8 @@ struct Session::Impl {
           throw SolverError("solve returned " + std::to_string(out.vertex_colors.size()) + " colors for " +
                             std::to_string(mesh.num_vertices()) + " vertices");
         colors = std::move(out.vertex_colors);
+        face_labels = std::move(out.face_labels);
+        label_colors = k.label_colors;
         constrained_vertices = static_cast<int>(k.vertices.size());
         labels = k.num_labels();
         uncolored_vertices = out.uncolored_vertices;
@@ -450,6 +457,33 @@ std::vector<std::uint8_t> Session::colors_rgb8(long* version) const {
     }
   if (version) *version = impl_->version;
   return out;
+}
+
+std::string Session::labels_json() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  return json{{"version", impl_->version}, {"labels", impl_->label_colors}, {"face_labels", impl_->face_labels}}.dump();
+}
+
+std::string Session::uncertainty_json() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const Impl& im = *impl_;
+  if (!im.colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  json regions = json::array();
+  std::vector<double> margin;
+  if (!im.face_labels.empty()) {
+    const LabelMargin lm = label_margin(mesh_, im.colorizer->topology(), im.colorizer->last_probabilities());
+    margin = lm.margin;
+    for (const UncertainRegion& r : lm.regions)
+      regions.push_back({{"center", {r.center.x(), r.center.y(), r.center.z()}},
+                         {"vertex", r.center_vertex},
+                         {"radius", r.radius},
+                         {"area", r.area},
+                         {"min_margin", r.min_margin}});
+  }
+  json m = json::array();
+  for (double x : margin) m.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+  return json{{"version", im.version}, {"margin", m}, {"regions", regions}}.dump();
 }
 
 std::vector<int> Session::valley_triangles() const {

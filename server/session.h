@@ -81,6 +81,13 @@ class Session {
   std::vector<std::uint8_t> colors_rgb8(long* version = nullptr) const;
   /// The current colors in [0,1], as written by the CLI.
   std::vector<Vec3> colors() const;
+  /// {"version", "labels": [label k's color], "face_labels": [#F label or -1]} of the current
+  /// propagation (the CLI's --face-labels; empty without strokes). NotReadyError while preprocessing.
+  std::string labels_json() const;
+  /// {"version", "margin": [#V margin or null], "regions": [{"center", "vertex", "radius", "area",
+  /// "min_margin"}]}: propagation/label_margin.h of the current propagation, largest region first
+  /// (empty without strokes). NotReadyError while preprocessing.
+  std::string uncertainty_json() const;
   /// The triangles a valley (or a hand-drawn feature line) passes through, sorted (NotReadyError).
   std::vector<int> valley_triangles() const;
   /// The colored mesh as "ply" | "glb" | "obj" | "off" bytes (write_mesh_to_string).

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <queue>
+#include <unordered_map>
 #include <string>
 
 #include "polychrome/error.h"
@@ -12,8 +14,57 @@
 namespace polychrome {
 
 namespace {
+
 constexpr const char* kWhere = "propagation/label_margin";
+
+/// The vertex of a region (comp[v] == id) farthest, along its edges, from the region's border
+/// (its vertices with a neighbour outside it; the mesh's own boundary does not count): the middle
+/// of a band, where a stroke settles the most. Without a border (the whole component is
+/// uncertain), the vertex nearest the area-weighted centroid.
+int deepest_vertex(const Mesh& mesh, const Topology& topo, const std::vector<int>& vertices, const std::vector<int>& comp,
+                   int id, const std::vector<double>& area) {
+  std::unordered_map<int, double> dist;
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  for (int v : vertices)
+    for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i)
+      if (comp[topo.ring_vertex[i]] != id) {
+        dist[v] = 0;
+        heap.push({0.0, v});
+        break;
+      }
+  if (heap.empty()) {
+    Vec3 centroid = Vec3::Zero();
+    double total = 0;
+    for (int v : vertices) centroid += area[v] * mesh.positions[v], total += area[v];
+    centroid /= total;
+    int best = vertices[0];
+    for (int v : vertices)
+      if ((mesh.positions[v] - centroid).squaredNorm() < (mesh.positions[best] - centroid).squaredNorm()) best = v;
+    return best;
+  }
+  int best = heap.top().second;
+  double best_d = 0;
+  while (!heap.empty()) {
+    const auto [d, v] = heap.top();
+    heap.pop();
+    if (d > dist[v]) continue;
+    if (d > best_d) best_d = d, best = v;
+    for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
+      const int w = topo.ring_vertex[i];
+      if (comp[w] != id) continue;
+      const double nd = d + (mesh.positions[v] - mesh.positions[w]).norm();
+      auto it = dist.find(w);
+      if (it == dist.end() || nd < it->second) {
+        dist[w] = nd;
+        heap.push({nd, w});
+      }
+    }
+  }
+  return best;
 }
+
+}  // namespace
 
 std::vector<double> label_margins(const LabelProbabilities& lp) {
   const int K = lp.num_labels;
@@ -69,19 +120,12 @@ LabelMargin label_margin(const Mesh& mesh, const Topology& topo, const LabelProb
         if (uncertain[w] && comp[w] < 0) comp[w] = seed, queue.push_back(w);
       }
     }
-    Vec3 centroid = Vec3::Zero();
     for (int v : r.vertices) {
       r.area += area[v];
-      centroid += area[v] * mesh.positions[v];
       r.min_margin = std::min(r.min_margin, out.margin[v]);
     }
     if (r.area < options.min_area_fraction * colored_area || !(r.area > 0)) continue;
-    centroid /= r.area;
-    double best = INFINITY;
-    for (int v : r.vertices) {
-      const double d = (mesh.positions[v] - centroid).squaredNorm();
-      if (d < best) best = d, r.center_vertex = v;
-    }
+    r.center_vertex = deepest_vertex(mesh, topo, r.vertices, comp, seed, area);
     r.center = mesh.positions[r.center_vertex];
     for (int v : r.vertices) r.radius = std::max(r.radius, (mesh.positions[v] - r.center).norm());
     std::sort(r.vertices.begin(), r.vertices.end());

@@ -23,7 +23,9 @@ struct MarginOptions {
 /// One connected region of uncertain vertices.
 struct UncertainRegion {
   double area = 0;        ///< Σ vertex (Voronoi) areas of its vertices
-  int center_vertex = -1; ///< the region's vertex nearest its area-weighted centroid
+  /// The region's vertex farthest (along edges) from its border: the middle of a band, where a
+  /// stroke settles the most (nearest the area-weighted centroid when the region has no border).
+  int center_vertex = -1;
   Vec3 center = Vec3::Zero();  ///< that vertex's position (on the surface, inside the region)
   double radius = 0;      ///< largest distance from `center` to a vertex of the region
   double min_margin = 1;  ///< the smallest margin inside it

@@ -1,0 +1,60 @@
+// GET /api/labels and GET /api/uncertainty end to end: what a robot user or the app's "scribble
+// here next" hint reads back after a PUT of the scribbles.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "server_fixture.h"
+
+namespace polychrome::test {
+namespace {
+
+using json = nlohmann::json;
+
+Vec3 face_centroid(const Mesh& m, int f) {
+  Vec3 c = Vec3::Zero();
+  for (int q = m.face_offsets[f]; q < m.face_offsets[f + 1]; ++q) c += m.positions[m.face_vertices[q]];
+  return c / (m.face_offsets[f + 1] - m.face_offsets[f]);
+}
+
+TEST(HttpLabels, FaceLabelsAndTheUncertainBandBetweenTwoStrokes) {
+  // Red on face 0, blue on its antipode of a sphere: faces near either stroke take its label,
+  // and the least sure band is the great circle halfway between them.
+  RunningServer srv;
+  ASSERT_TRUE(srv.ready());
+  auto c = srv.client();
+  const Mesh m = server_mesh();
+  json before = parse_body(c.Get("/api/labels"));
+  EXPECT_TRUE(before["face_labels"].empty());
+  EXPECT_TRUE(parse_body(c.Get("/api/uncertainty"))["regions"].empty());
+
+  auto r = c.Put("/api/scribbles", two_strokes_json(m), "application/json");
+  ASSERT_EQ(r->status, 200) << r->body;
+  const long version = parse_body(r)["version"].get<long>();
+  json lab = parse_body(c.Get("/api/labels"));
+  EXPECT_EQ(lab["version"].get<long>(), version);
+  EXPECT_EQ(lab["labels"], json({"#ff0000", "#0000ff"}));
+  ASSERT_EQ(lab["face_labels"].size(), size_t(m.num_faces()));
+  const Vec3 a = face_centroid(m, 0).normalized();
+  int near = 0;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const double d = face_centroid(m, f).normalized().dot(a);
+    if (std::abs(d) <= 0.5) continue;
+    EXPECT_EQ(lab["face_labels"][f], d > 0 ? 0 : 1) << f;
+    ++near;
+  }
+  EXPECT_GT(near, m.num_faces() / 3);
+
+  json u = parse_body(c.Get("/api/uncertainty"));
+  ASSERT_EQ(u["margin"].size(), size_t(m.num_vertices()));
+  EXPECT_NEAR(u["margin"][m.triangles[0][0]].get<double>(), 1.0, 1e-9);  // under the red stroke
+  ASSERT_FALSE(u["regions"].empty());
+  const json& g = u["regions"][0];
+  const Vec3 center(g["center"][0].get<double>(), g["center"][1].get<double>(), g["center"][2].get<double>());
+  EXPECT_LT(std::abs(center.normalized().dot(a)), 0.3) << g;  // on the band halfway
+  EXPECT_LT(g["min_margin"].get<double>(), 0.2);
+  EXPECT_GT(g["radius"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace polychrome::test
