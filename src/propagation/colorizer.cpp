@@ -28,6 +28,8 @@
 #include "polychrome/geometry/normals.h"
 #include "polychrome/field/feature_line_field.h"
 #include "polychrome/field/penalties.h"
+#include "polychrome/propagation/concavity_weights.h"
+#include "polychrome/propagation/label_refinement.h"
 
 namespace polychrome {
 
@@ -93,6 +95,12 @@ struct Colorizer::Impl {
         for (double& l : geometric) l = l > 0 ? 1.0 / l : 0.0;
         break;
       }
+    }
+    const ConcavityOptions& cv = options.concavity;
+    if (cv.strength > 0) {  // Lai et al.'s concave-crease term, multiplied into the geometric factor
+      const std::vector<double> f = concavity_factors(mesh, topo, cv);
+      if (geometric.empty()) geometric.assign(f.size(), 1.0);
+      for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }
   }
 
@@ -387,6 +395,9 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   }
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
   Coloring out = s.coloring(constraints, s.last);
+  // Face labels snapped to the best border in the fuzzy band (label_refinement.h).
+  if (s.options.refinement.enabled)
+    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement);
   out.solve_seconds = seconds_since(t0);
   return out;
 }

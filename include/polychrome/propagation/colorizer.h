@@ -18,7 +18,9 @@
 #include "polychrome/field/valleys.h"
 #include "polychrome/mesh.h"
 #include "polychrome/progress.h"
+#include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_propagation.h"
+#include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/weights.h"
 #include "polychrome/scribbles.h"
 #include "polychrome/topology.h"
@@ -61,6 +63,12 @@ struct ColorizerOptions {
     f.min_norm = 0.3;
     return f;
   }();
+  /// Lai et al.'s concave-crease factor multiplied into the geometric weight (concavity_weights.h);
+  /// off (strength 0): PSB dev full 0.9210 → 0.9105 / 0.9144 / 0.9182 at strength 5 / 2 / 3 with
+  /// convex η 0 (airplanes 0.725 → 0.890 at 5, but birds, hands, octopus and ants lose more).
+  ConcavityOptions concavity;
+  /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
+  RefinementOptions refinement;
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
   /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
   /// the first solve is then an update (0.16 s instead of 0.55 s at 400K faces) for 0.43 s more

@@ -1,0 +1,48 @@
+// polychrome — snapping the face labels to the best nearby border ("fuzzy, then cut": Katz &
+// Tal 2003). The propagated values leave a fuzzy band where two labels are close; inside it,
+// a minimum cut between the faces sure of either label, with cheap cuts along concave creases
+// and short edges, decides the border.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "polychrome/mesh.h"
+#include "polychrome/propagation/concavity_weights.h"
+#include "polychrome/propagation/label_propagation.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+/// Defaults measured on the PSB sets (full method): dev 0.9210 → 0.9257, sweep 0.9006 → 0.9044.
+/// Without the data term (data = 0, the pure cut) dev fell to 0.9141: whole table legs and
+/// fingers flipped where the band was wide and a thin place was cheaper to cut.
+struct RefinementOptions {
+  bool enabled = true;
+  /// A face is fuzzy where the mean propagated values of its two leading labels differ by less
+  /// than this (they sum to at most 1, so 0.5 = 0.25 against 0.75; 0.3 measured worse).
+  double band = 0.5;
+  /// Cutting the dual edge across mesh edge e costs |e| · exp(−strength · d_e / mean d), d the
+  /// concavity distance of concavity_weights.h (concave creases are cheap to cut).
+  ConcavityOptions crease = [] {
+    ConcavityOptions c;
+    c.strength = 3.0;
+    return c;
+  }();
+  /// Each fuzzy face also pays data · |P_a − P_b| · (its area / the mean face area) mean cut costs
+  /// for taking the label it leans away from (0: the cut alone decides, as in Katz & Tal).
+  double data = 0.2;
+};
+
+/// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
+/// #n flags, 1 for the nodes on the source side of a minimum cut.
+std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs, const std::vector<double>& capacity,
+                              int source, int sink);
+
+/// Face labels after the cut: per pair of labels (a, b), the fuzzy faces whose two leading labels
+/// are a and b are relabeled by a minimum cut between the sure a faces and the sure b faces next
+/// to them. Faces of the band touching neither keep `face_labels`. #F in, #F out.
+std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
+                                    const std::vector<int>& face_labels, const RefinementOptions& options);
+
+}  // namespace polychrome

@@ -1,0 +1,128 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "polychrome/error.h"
+#include "polychrome/propagation/concavity_weights.h"
+#include "polychrome/propagation/label_refinement.h"
+#include "test_support.h"
+
+using namespace polychrome;
+
+namespace {
+
+/// A 10 × 2 plate (20 × 4 cells) folded along x = x0 with slope ±0.5: a valley (concave, seen from
+/// the +z side the normals face) for sign > 0, a ridge for sign < 0.
+Mesh folded_plate(double x0, double sign) {
+  return test::height_field(20, 4, 10, 2, [=](double x, double) { return sign * 0.5 * std::abs(x - x0); });
+}
+
+/// P_1 = x / 10, P_0 = 1 − P_1 at every vertex: the propagated border at x = 5.
+LabelProbabilities ramp(const Mesh& m) {
+  LabelProbabilities lp;
+  lp.num_labels = 2;
+  lp.colored.assign(m.num_vertices(), 1);
+  for (const Vec3& p : m.positions) lp.p.push_back(1 - p.x() / 10), lp.p.push_back(p.x() / 10);
+  return lp;
+}
+
+std::vector<int> argmax_faces(const Mesh& m, const LabelProbabilities& lp) {
+  std::vector<int> out(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) {
+    double a = 0, b = 0;
+    for (int q = m.face_offsets[f]; q < m.face_offsets[f + 1]; ++q) a += lp.p[2 * m.face_vertices[q]], b += lp.p[2 * m.face_vertices[q] + 1];
+    out[f] = b > a ? 1 : 0;
+  }
+  return out;
+}
+
+double face_x(const Mesh& m, int f) {
+  double x = 0;
+  for (int q = m.face_offsets[f]; q < m.face_offsets[f + 1]; ++q) x += m.positions[m.face_vertices[q]].x();
+  return x / m.face_size(f);
+}
+
+}  // namespace
+
+TEST(Concavity, FoldEdgesGetLaisDistanceFlatOnesZero) {
+  // Normals (∓0.5, 0, 1)/√1.25 on either side of the fold: 1 − cos θ = 1 − 0.75/1.25 = 0.4; a
+  // valley is concave (η = 1), a ridge convex (η = 0.2).
+  for (double sign : {1.0, -1.0}) {
+    Mesh m = folded_plate(5, sign);
+    Topology t = build_topology(m);
+    const std::vector<double> d = concavity_distances(m, t);
+    int fold = 0;
+    for (size_t e = 0; e < t.edges.size(); ++e) {
+      const Vec3 a = m.positions[t.edges[e][0]], b = m.positions[t.edges[e][1]];
+      if (std::abs(a.x() - 5) < 1e-9 && std::abs(b.x() - 5) < 1e-9 && t.edge_triangle_offset[e + 1] - t.edge_triangle_offset[e] == 2) {
+        EXPECT_NEAR(d[e], sign > 0 ? 0.4 : 0.08, 1e-12) << e;
+        ++fold;
+      } else {
+        EXPECT_NEAR(d[e], 0.0, 1e-12) << e;
+      }
+    }
+    EXPECT_EQ(fold, 4);  // the four grid edges along x = 5, one per cell row
+  }
+  ConcavityOptions off;
+  Mesh m = folded_plate(5, 1);
+  Topology t = build_topology(m);
+  for (double f : concavity_factors(m, t, off)) EXPECT_EQ(f, 1.0);
+  ConcavityOptions on;
+  on.strength = 2;
+  const std::vector<double> f = concavity_factors(m, t, on);
+  EXPECT_LT(*std::min_element(f.begin(), f.end()), 0.01);
+  EXPECT_EQ(*std::max_element(f.begin(), f.end()), 1.0);
+}
+
+TEST(MinimumCut, CutsTheBottleneck) {
+  // s=0 → 1 (5), 1 → 2 (1), 2 → t=3 (5), and a parallel path 0 → 2 (0.5): the cut {0, 1} | {2, 3}
+  // (value 1.5) is the unique minimum.
+  const std::vector<char> side = minimum_cut(4, {{0, 1}, {1, 2}, {2, 3}, {0, 2}}, {5, 1, 5, 0.5}, 0, 3);
+  EXPECT_EQ(side, (std::vector<char>{1, 1, 0, 0}));
+  const std::vector<char> other = minimum_cut(4, {{0, 1}, {1, 2}, {2, 3}}, {1, 5, 5}, 0, 3);
+  EXPECT_EQ(other, (std::vector<char>{1, 0, 0, 0}));
+  EXPECT_THROW(minimum_cut(2, {{0, 5}}, {1}, 0, 1), InputError);
+}
+
+TEST(LabelRefinement, BorderSnapsToTheConcaveCreaseInsideTheFuzzyBand) {
+  // The propagation puts the border at x = 5; a valley runs across the plate at x = 6, inside
+  // the fuzzy band (|P_1 − P_0| < 0.5: x in 2.5..7.5). The cut follows the crease: faces left
+  // of x = 6 take label 0, right of it label 1.
+  Mesh m = folded_plate(6, 1);
+  Topology t = build_topology(m);
+  LabelProbabilities lp = ramp(m);
+  std::vector<int> before = argmax_faces(m, lp);
+  RefinementOptions o;
+  o.enabled = true;
+  o.band = 0.5;
+  o.data = 0;
+  std::vector<int> after = refine_face_labels(m, t, lp, before, o);
+  for (int f = 0; f < m.num_faces(); ++f) {
+    EXPECT_EQ(before[f], face_x(m, f) > 5 ? 1 : 0) << f;
+    EXPECT_EQ(after[f], face_x(m, f) > 6 ? 1 : 0) << f << " at x " << face_x(m, f);
+  }
+  // A strong data term keeps the propagation's border; disabled, nothing changes.
+  o.data = 100;
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
+  o.enabled = false;
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
+  // A ridge (convex) at x = 6 is not a border: with no crease cost the flat cut stays where
+  // the propagation leans (every cut across the plate has the same length; the data term decides).
+  Mesh r = folded_plate(6, -1);
+  Topology rt = build_topology(r);
+  LabelProbabilities rlp = ramp(r);
+  o.enabled = true;
+  o.data = 0.2;
+  o.crease.convex_eta = 0;
+  std::vector<int> rb = argmax_faces(r, rlp);
+  EXPECT_EQ(refine_face_labels(r, rt, rlp, rb, o), rb);
+}
+
+TEST(LabelRefinement, SizeMismatchIsAnInputError) {
+  Mesh m = test::strip(4);
+  Topology t = build_topology(m);
+  LabelProbabilities lp = ramp(m);
+  RefinementOptions o;
+  o.enabled = true;
+  EXPECT_THROW(refine_face_labels(m, t, lp, std::vector<int>(3, 0), o), InputError);
+}
