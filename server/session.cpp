@@ -17,6 +17,7 @@
 #include "polychrome/cache.h"
 #include "polychrome/error.h"
 #include "polychrome/io/write_mesh.h"
+#include "polychrome/propagation/label_margin.h"
 
 namespace polychrome::server {
 
@@ -140,6 +141,8 @@ struct Session::Impl {
   int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
+  std::vector<int> face_labels;             // #F of the current solve (empty without strokes)
+  std::vector<std::string> label_colors;    // label k's stroke color
 
   std::string save_error;
   bool saved = false;
@@ -169,6 +172,7 @@ struct Session::Impl {
       if (s.strokes.empty()) {
         colors = default_colors(mesh);
         vertex_labels.assign(mesh.num_vertices(), -1);
+        face_labels.clear();
         label_colors.clear();
         constrained_vertices = labels = 0;
         uncolored_vertices = mesh.num_vertices();
@@ -182,6 +186,7 @@ struct Session::Impl {
         colors = std::move(out.vertex_colors);
         vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
         vertex_labels.resize(mesh.num_vertices(), -1);
+        face_labels = std::move(out.face_labels);
         label_colors = k.label_colors;
         constrained_vertices = static_cast<int>(k.vertices.size());
         labels = k.num_labels();
@@ -487,6 +492,32 @@ std::vector<std::int32_t> Session::vertex_labels(long* version) const {
 }
 
 const std::string& Session::mesh_hash() const { return impl_->mesh_hash; }
+std::string Session::labels_json() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  return json{{"version", impl_->version}, {"labels", impl_->label_colors}, {"face_labels", impl_->face_labels}}.dump();
+}
+
+std::string Session::uncertainty_json() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const Impl& im = *impl_;
+  if (!im.colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  json regions = json::array();
+  std::vector<double> margin;
+  if (!im.face_labels.empty()) {
+    const LabelMargin lm = label_margin(mesh_, im.colorizer->topology(), im.colorizer->last_probabilities());
+    margin = lm.margin;
+    for (const UncertainRegion& r : lm.regions)
+      regions.push_back({{"center", {r.center.x(), r.center.y(), r.center.z()}},
+                         {"vertex", r.center_vertex},
+                         {"radius", r.radius},
+                         {"area", r.area},
+                         {"min_margin", r.min_margin}});
+  }
+  json m = json::array();
+  for (double x : margin) m.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+  return json{{"version", im.version}, {"margin", m}, {"regions", regions}}.dump();
+}
 
 std::vector<int> Session::valley_triangles() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);

@@ -100,6 +100,13 @@ class Session {
   std::vector<std::int32_t> vertex_labels(long* version = nullptr) const;
   /// The mesh's content hash (mesh_content_hash) as 16 hex digits, recorded in the session folder.
   const std::string& mesh_hash() const;
+  /// {"version", "labels": [label k's color], "face_labels": [#F label or -1]} of the current
+  /// propagation (the CLI's --face-labels; empty without strokes). NotReadyError while preprocessing.
+  std::string labels_json() const;
+  /// {"version", "margin": [#V margin or null], "regions": [{"center", "vertex", "radius", "area",
+  /// "min_margin"}]}: propagation/label_margin.h of the current propagation, largest region first
+  /// (empty without strokes). NotReadyError while preprocessing.
+  std::string uncertainty_json() const;
   /// The triangles a valley (or a hand-drawn feature line) passes through, sorted (NotReadyError).
   std::vector<int> valley_triangles() const;
   /// The colored mesh as "ply" | "glb" | "obj" | "off" bytes (write_mesh_to_string).

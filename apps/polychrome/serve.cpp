@@ -148,7 +148,7 @@ Register reg{{"serve",
                 sub.footer(
                     "The URL (http://HOST:PORT/) is the first line of stdout. Endpoints: GET /api/status, "
                     "GET|PUT /api/scribbles (?version=N: 409 when stale), POST /api/undo, POST /api/redo, "
-                    "GET|PUT /api/method, GET /api/geometry, GET /api/colors, GET /api/labels, GET /api/valleys, "
+                    "GET|PUT /api/method, GET /api/geometry, GET /api/colors, GET /api/labels, GET /api/face-labels, GET /api/uncertainty, GET /api/valleys, "
                     "GET /api/mesh.{ply,glb,obj,off}.\n"
                     "Exit status: 0 after Ctrl+C / SIGTERM, 1 bad input or the port is taken, 2 bad usage.");
                 return [a]() { return run_serve(*a); };

@@ -8,7 +8,9 @@
 #include "polychrome/field/feature_line_field.h"
 #include "polychrome/field/valleys.h"
 #include "polychrome/progress.h"
+#include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_propagation.h"
+#include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/weights.h"
 
 namespace polychrome {
@@ -38,6 +40,11 @@ struct ColorizerOptions {
     f.min_norm = 0.3;
     return f;
   }();
+  /// Lai et al.'s concave-crease factor multiplied into the geometric weight (concavity_weights.h);
+  /// off by default (strength 0; measurements: README, "Quality, measured").
+  ConcavityOptions concavity;
+  /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
+  RefinementOptions refinement;
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
   /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
   /// the first solve is then an update instead of a factorization.
@@ -49,7 +56,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, solver, prefactor, progress.
+/// penalty_power, concavity, refinement, solver, prefactor, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").
