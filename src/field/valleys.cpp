@@ -1,6 +1,7 @@
 #include "polychrome/field/valleys.h"
 
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -9,6 +10,7 @@
 #include "../geometry/checks.h"
 #include "polychrome/error.h"
 #include "polychrome/geometry/diffusion.h"
+#include "polychrome/geometry/grid_smoothing.h"
 #include "polychrome/geometry/normals.h"
 
 namespace polychrome {
@@ -127,34 +129,57 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
   if (!(median_edge > 0) || !std::isfinite(median_edge))
     throw InputError(where, "median_edge", "must be positive and finite");
   if (!(o.threshold >= 0) || !std::isfinite(o.threshold)) throw InputError(where, "threshold", "must be >= 0");
+  if (o.max_smoothing_passes < 0 || o.passes_after_grid < 0)
+    throw InputError(where, "options", "max_smoothing_passes and passes_after_grid must be >= 0");
   for (double s : {o.smoothing, o.smoothing_diagonal, o.min_component_strength})
     if (!std::isfinite(s) || s < 0) throw InputError(where, "options", "smoothing and pruning must be finite and >= 0");
 
-  // Optional smoothing on a copy (notes §2, "Noisy scans").
+  // Optional smoothing on a copy (notes §2, "Noisy scans"): 1-ring passes up to
+  // max_smoothing_passes, the sparse grid beyond (a cost per face independent of σ / edge).
   double sigma = std::max(o.smoothing * median_edge, o.smoothing_diagonal * bounding_box_diagonal(mesh));
-  if (sigma > 0 && smoothing_passes(mesh, topo, sigma) == 0) sigma = 0;  // below the 1-ring scale: a no-op
+  const int passes = sigma > 0 ? smoothing_passes(mesh, topo, sigma) : 0;
+  if (passes == 0) sigma = 0;  // below the 1-ring scale: a no-op
+  std::unique_ptr<GridSmoother> grid;
+  double ring_sigma = sigma;  // what the 1-ring passes do after the grid
+  if (sigma > 0 && passes > o.max_smoothing_passes) {
+    std::vector<Vec3> n(nv);
+    for (size_t v = 0; v < nv; ++v) n[v] = curvature.d1[v].cross(curvature.d2[v]);
+    const int post = std::min(passes, o.passes_after_grid);
+    const double s2 = sigma * sigma / passes;  // the variance of one pass
+    ring_sigma = std::sqrt(post * s2);
+    grid = std::make_unique<GridSmoother>(mesh, topo, n, std::sqrt(sigma * sigma - ring_sigma * ring_sigma));
+  }
+  auto rings = [&](auto&& f) {
+    if (ring_sigma > 0) f(ring_sigma);
+  };
   const Curvature* c = &curvature;
   Curvature smoothed;
   if (sigma > 0 && o.smooth_positions) {
     Mesh copy;
-    copy.positions = smooth_positions(mesh, topo, sigma);
+    copy.positions = grid ? grid->smooth_vectors(mesh.positions, false) : mesh.positions;
     copy.triangles = mesh.triangles;  // the topology only reads the triangles
+    rings([&](double r) { copy.positions = smooth_positions(copy, topo, r); });
     smoothed = principal_curvatures(copy, topo, vertex_normals(copy, topo));
     c = &smoothed;
   } else if (sigma > 0 && (o.smooth_normals || o.smooth_curvature || o.smooth_derivatives)) {
     if (o.smooth_normals) {
       std::vector<Vec3> n(nv);
       for (size_t v = 0; v < nv; ++v) n[v] = curvature.d1[v].cross(curvature.d2[v]).normalized();
-      smoothed = principal_curvatures(mesh, topo, smooth_normals(mesh, topo, n, sigma),
-                                      CurvatureOptions{.derivatives = !o.smooth_curvature});
+      if (grid) n = grid->smooth_vectors(n, true);
+      rings([&](double r) { n = smooth_normals(mesh, topo, n, r); });
+      smoothed = principal_curvatures(mesh, topo, n, CurvatureOptions{.derivatives = !o.smooth_curvature});
     } else {
       smoothed = curvature;
     }
     if (o.smooth_curvature) {
-      smooth_curvature(mesh, topo, smoothed, sigma);
+      if (grid) grid->smooth_curvature(smoothed);
+      rings([&](double r) { smooth_curvature(mesh, topo, smoothed, r); });
       curvature_derivatives(mesh, topo, smoothed);
     }
-    if (o.smooth_derivatives) smooth_curvature_derivatives(mesh, topo, smoothed, sigma);
+    if (o.smooth_derivatives) {
+      if (grid) grid->smooth_curvature_derivatives(smoothed);
+      rings([&](double r) { smooth_curvature_derivatives(mesh, topo, smoothed, r); });
+    }
     c = &smoothed;
   }
 

@@ -60,6 +60,26 @@ TEST(Valleys, DenserNoisyPlateWithDefaults) {
   EXPECT_GT(s.recall, 0.8);
 }
 
+TEST(Valleys, GridSmoothingMatchesRingPassesUnderNoise) {
+  // A σ of 2.8 cells (1% of the diagonal: 18 ring passes): the sparse grid (h = 1.8 cells) in place
+  // of the passes must find the groove as well as they do, and the raw test must not.
+  for (unsigned seed : {3u, 4u}) {
+    const auto g = test::grooved_plate(200, 0.001, seed);
+    ValleyOptions rings, grid, raw;
+    rings.smoothing_diagonal = grid.smoothing_diagonal = 0.01;
+    rings.max_smoothing_passes = 1000;
+    grid.max_smoothing_passes = 0;
+    raw.smoothing_diagonal = 0;
+    const Scores r = score(g, rings), s = score(g, grid), n = score(g, raw);
+    EXPECT_GT(r.precision, 0.8) << "seed " << seed << ", " << r.detected << " faces";
+    EXPECT_GT(r.recall, 0.8) << "seed " << seed;
+    EXPECT_GT(s.precision, 0.8) << "seed " << seed << ", " << s.detected << " faces";
+    EXPECT_GT(s.recall, 0.8) << "seed " << seed;
+    EXPECT_GT(s.tolerant_precision, 0.95) << "seed " << seed;
+    EXPECT_LT(n.precision, 0.5) << "seed " << seed;
+  }
+}
+
 TEST(Valleys, RawDerivativesFailUnderNoise) {
   // Why smoothing is on by default: without it, noise makes valleys everywhere.
   ValleyOptions raw;
@@ -136,6 +156,9 @@ TEST(Valleys, RejectsBadInput) {
   ValleyOptions bad;
   bad.smoothing = -1;
   EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.1, bad), InputError);
+  ValleyOptions bad_passes;
+  bad_passes.max_smoothing_passes = -1;
+  EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.1, bad_passes), InputError);
 }
 
 }  // namespace

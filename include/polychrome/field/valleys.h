@@ -26,6 +26,15 @@ struct ValleyOptions {
   // to 0.84. Set smoothing_diagonal = 0 for the raw (paper) test.
   double smoothing = 0;               ///< σ in median edge lengths
   double smoothing_diagonal = 0.005;  ///< σ as a fraction of the bounding-box diagonal
+  /// Up to this many 1-ring passes (diffusion.h: k = σ² / s², growing as (σ / edge)²) the
+  /// smoothing averages over rings; beyond, a sparse grid (grid_smoothing.h, a cost per vertex
+  /// independent of σ) does σ² − passes_after_grid·s² of the variance and passes_after_grid ring
+  /// passes the rest (they remove the grid's cell-scale kinks). At the default σ: 3 passes on
+  /// Nefertiti (100K faces), 12 at 400K, 49 at 1.6M, 196 at 6.4M; the PSB meshes stay below 32,
+  /// so they are smoothed as before. Measured on Nefertiti x16 (1.6M faces): rings 724 valley
+  /// faces, grid + 4 passes 687, 80% of either within σ of the other.
+  int max_smoothing_passes = 32;
+  int passes_after_grid = 4;
   bool smooth_positions = false;      ///< instead: smooth a copy of the mesh, recompute all on it
   bool smooth_normals = true;         ///< smooth the normals and refit the curvature from them
   bool smooth_curvature = true;       ///< smooth the curvature tensors (derivatives are recomputed)
