@@ -1,7 +1,7 @@
 // polychrome_bench — the paper's Table 1 on this machine.
 //
 // For real meshes from ../shared/data/meshes and midpoint-subdivided versions of them that
-// reach 50K … 1.6M faces, it measures the preprocessing (split into its stages), a
+// reach 50K … 6.4M faces (25.6M with --huge or POLYCHROME_BENCH_HUGE=1), it measures the preprocessing (split into its stages), a
 // from-scratch online solve with 10 strokes, an added and a removed stroke on the
 // incremental session (and how far those colors are from a from-scratch solve), and the
 // peak memory of the whole run, each size in its own child process. The paper's figures
@@ -10,6 +10,9 @@
 //   build/polychrome_bench                 all rows
 //   build/polychrome_bench --max-faces 500000
 //   build/polychrome_bench --only nefertiti-x4
+//   build/polychrome_bench --only nefertiti-x64 --ordering amd    (fill-reducing order: metis, amd, auto)
+//   build/polychrome_bench --huge --only nefertiti-x256            (25.6M faces: ~20 GiB, not for CI)
+// Above 2M faces the from-scratch reference (a second preprocessing) is skipped: max err "-".
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,6 +42,12 @@ using namespace polychrome;
 namespace fs = std::filesystem;
 
 namespace {
+
+double cpu_now() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -111,7 +120,7 @@ double max_color_diff(const Coloring& a, const Coloring& b) {
 struct Row {
   int faces = 0, vertices = 0;
   PreprocessTimings t;
-  double preprocess = 0, solve = 0, refactor = 0, add = 0, undo = 0, remove = 0, err = 0, peak_mib = 0;
+  double preprocess = 0, preprocess_cpu = 0, solve = 0, refactor = -1, add = 0, undo = 0, remove = 0, err = -1, peak_mib = 0;
 };
 
 static_assert(std::is_trivially_copyable_v<Row>);
@@ -127,7 +136,7 @@ std::string paper_ratio(int faces, double ours, bool pre) {
   return "-";
 }
 
-Row measure(const std::string& name, const std::string& path, int subdivisions) {
+Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering) {
   (void)name;
   Row r;
   Mesh mesh = read_mesh(path);
@@ -136,10 +145,12 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
   r.vertices = mesh.num_vertices();
   ColorizerOptions opt;
   opt.method = Method::Full;
-  double t0 = now();
+  opt.solver.ordering = ordering;
+  double t0 = now(), c0 = cpu_now();
   auto session = std::make_unique<Colorizer>(mesh, opt);  // preprocessing; the system factorized at its end
   Colorizer& c = *session;
   r.preprocess = now() - t0;
+  r.preprocess_cpu = cpu_now() - c0;
   r.t = c.timings();
   Scribbles all = make_strokes(c.mesh(), c.topology(), 11, 7);
   Scribbles ten = all, other = all;
@@ -163,6 +174,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
   Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
   r.remove = now() - t0;
   session.reset();  // the peak memory is that of one session
+  if (r.faces > 2000000) return r;  // a second preprocessing: too long at these sizes
   // From-scratch references: every solve a numeric factorization.
   opt.prefactor = false;
   opt.solver.incremental = false;
@@ -178,13 +190,26 @@ Row measure(const std::string& name, const std::string& path, int subdivisions) 
 
 int main(int argc, char** argv) {
   keep_freed_memory();  // as the CLI and the server do
-  long max_faces = 2000000;
+  long max_faces = 7000000;
   std::string only;
+  const char* huge_env = std::getenv("POLYCHROME_BENCH_HUGE");
+  bool huge = huge_env && *huge_env && std::strcmp(huge_env, "0") != 0;
+  FillOrdering ordering = PropagationOptions{}.ordering;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-faces") && i + 1 < argc) max_faces = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME]\n");
+    else if (!std::strcmp(argv[i], "--huge")) huge = true;
+    else if (!std::strcmp(argv[i], "--ordering") && i + 1 < argc) {
+      const std::string o = argv[++i];
+      if (o == "metis") ordering = FillOrdering::Metis;
+      else if (o == "amd") ordering = FillOrdering::Amd;
+      else if (o == "auto") ordering = FillOrdering::Auto;
+      else {
+        std::fprintf(stderr, "polychrome_bench: --ordering must be metis, amd or auto\n");
+        return 2;
+      }
+    } else {
+      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering metis|amd|auto] [--huge]\n");
       return 2;
     }
   }
@@ -197,19 +222,22 @@ int main(int argc, char** argv) {
     std::string name, file;
     int subdiv;
     long approx_faces;
+    bool huge = false;  // only with --huge
   };
   const std::vector<Case> cases = {
       {"fandisk-x4", "fandisk.obj", 1, 51784},     {"nefertiti", "nefertiti.obj", 0, 99938},
       {"cheburashka-x16", "cheburashka.obj", 2, 212992}, {"igea", "igea.ply", 0, 268000},
-      {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008}};
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
-              "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "solve",
-              "refac", "add", "undo", "rm", "max err", "peak", "paper", "paper", "paper");
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
-              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "s", "s", "ms", "ms", "ms", "(1/255)", "MiB", "prep",
+      {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
+      {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
+              "solve", "refac", "add", "undo", "rm", "max err", "peak", "paper", "paper", "paper");
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "(1/255)", "MiB", "prep",
               "solve", "add");
   for (const Case& k : cases) {
-    if (k.approx_faces > max_faces) continue;
+    if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
+    if (k.huge && !huge) continue;
     if (!only.empty() && only != k.name) continue;
     int pipefd[2];
     if (pipe(pipefd) != 0) return 1;
@@ -218,7 +246,7 @@ int main(int argc, char** argv) {
       close(pipefd[0]);
       Row r;
       try {
-        r = measure(k.name, (data / k.file).string(), k.subdiv);
+        r = measure(k.name, (data / k.file).string(), k.subdiv, ordering);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "%s: %s\n", k.name.c_str(), e.what());
         _exit(1);
@@ -239,17 +267,21 @@ int main(int argc, char** argv) {
       continue;
     }
     r.peak_mib = ru.ru_maxrss / 1024.0;
+    const std::string refac = r.refactor < 0 ? "-" : fmt::format("{:.3f}", r.refactor);
+    const std::string err = r.err < 0 ? "-" : fmt::format("{:.2f}", 255 * r.err);
     std::printf(
-        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f | %6.3f %6.3f | %6.1f %6.1f %6.1f | %7.2f | "
+        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f | %7s | "
         "%8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
-        r.t.weights, r.t.factor, r.preprocess, r.solve, r.refactor, 1000 * r.add, 1000 * r.undo, 1000 * r.remove,
-        255 * r.err, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
+        1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
+        1000 * r.undo, 1000 * r.remove, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     std::fflush(stdout);
   }
   std::printf(
-      "\nsolve: the first solve after preprocessing (10 strokes; an update of the factorization done at the end of\n"
+      "\n/face: preprocessing time per face; cpu: its CPU time (user + system, all threads: less noisy on a loaded\n"
+      "machine). solve: the first solve after preprocessing (10 strokes; an update of the factorization done at the end of\n"
       "preprocessing, column factor); refac: the same solve with a new numeric factorization; add: one more stroke;\n"
       "undo: remove it again (a cached result); rm: remove another stroke (add and rm follow a rebase() at the\n"
       "10 strokes, done in idle time as the server does); max err: largest color difference of solve, add and rm\n"

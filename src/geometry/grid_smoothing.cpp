@@ -55,9 +55,10 @@ struct GridSmoother::Impl {
     constexpr int S = C + 1;  // values and the weight
     const size_t len = cell_nodes.empty() ? 0 : nbr.size() * kBins * S;
     // Splat.
-    tbb::enumerable_thread_specific<std::vector<double>> local([&] { return std::vector<double>(len, 0.0); });
+    // Node sums in float (half the memory traffic; a node sums a few 100 vertices).
+    tbb::enumerable_thread_specific<std::vector<float>> local([&] { return std::vector<float>(len, 0.0f); });
     tbb::parallel_for(tbb::blocked_range<int>(0, nv, 8192), [&](const tbb::blocked_range<int>& r) {
-      std::vector<double>& buf = local.local();
+      std::vector<float>& buf = local.local();
       double val[S];
       for (int v = r.begin(); v < r.end(); ++v) {
         if (!(area[v] > 0)) continue;
@@ -73,13 +74,13 @@ struct GridSmoother::Impl {
           for (int a = 0; a < 3; ++a) {
             const double wb = w * bin_w[v][a];
             if (wb == 0) continue;
-            double* dst = &buf[(static_cast<size_t>(nodes[k]) * kBins + bin[v][a]) * S];
-            for (int s = 0; s < S; ++s) dst[s] += wb * val[s];
+            float* dst = &buf[(static_cast<size_t>(nodes[k]) * kBins + bin[v][a]) * S];
+            for (int s = 0; s < S; ++s) dst[s] += static_cast<float>(wb * val[s]);
           }
         }
       }
     });
-    std::vector<double> grid(len, 0.0), tmp(len);
+    std::vector<float> grid(len, 0.0f), tmp(len);
     for (const auto& buf : local)
       tbb::parallel_for(tbb::blocked_range<size_t>(0, len, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i < r.end(); ++i) grid[i] += buf[i];
@@ -94,9 +95,9 @@ struct GridSmoother::Impl {
             const int lo = nbr[n][2 * axis], hi = nbr[n][2 * axis + 1];
             const size_t base = static_cast<size_t>(n) * kBins * S;
             for (size_t i = 0; i < static_cast<size_t>(kBins * S); ++i) {
-              double x = 0.5 * grid[base + i];
-              if (lo >= 0) x += 0.25 * grid[static_cast<size_t>(lo) * kBins * S + i];
-              if (hi >= 0) x += 0.25 * grid[static_cast<size_t>(hi) * kBins * S + i];
+              float x = 0.5f * grid[base + i];
+              if (lo >= 0) x += 0.25f * grid[static_cast<size_t>(lo) * kBins * S + i];
+              if (hi >= 0) x += 0.25f * grid[static_cast<size_t>(hi) * kBins * S + i];
               tmp[base + i] = x;
             }
           }
@@ -115,7 +116,7 @@ struct GridSmoother::Impl {
           for (int a = 0; a < 3; ++a) {
             const double wb = w * bin_w[v][a];
             if (wb == 0) continue;
-            const double* src = &grid[(static_cast<size_t>(nodes[k]) * kBins + bin[v][a]) * S];
+            const float* src = &grid[(static_cast<size_t>(nodes[k]) * kBins + bin[v][a]) * S];
             for (int s = 0; s < S; ++s) acc[s] += wb * src[s];
           }
         }
