@@ -142,7 +142,6 @@ struct Session::Impl {
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
   std::vector<int> face_labels;             // #F of the current solve (empty without strokes)
-  std::vector<std::string> label_colors;    // label k's stroke color
 
   std::string save_error;
   bool saved = false;

@@ -16,7 +16,7 @@ namespace {
 // shaping the preprocessed state) and covered by tests/propagation/colorizer_options_test.cpp.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
 static_assert(sizeof(SpinOptions) == 24, "SpinOptions changed: update preprocess_options_hash and its test");
-static_assert(sizeof(ValleyOptions) == 48, "ValleyOptions changed: update preprocess_options_hash and its test");
+static_assert(sizeof(ValleyOptions) == 56, "ValleyOptions changed: update preprocess_options_hash and its test");
 static_assert(sizeof(FieldOptions) == 24, "FieldOptions changed: update preprocess_options_hash and its test");
 #endif
 
@@ -49,6 +49,8 @@ uint64_t preprocess_options_hash(const ColorizerOptions& o) {
   h.add(v.min_component_strength);
   h.add(v.smoothing);
   h.add(v.smoothing_diagonal);
+  h.add(static_cast<uint64_t>(v.max_smoothing_passes));
+  h.add(static_cast<uint64_t>(v.passes_after_grid));
   h.add(v.smooth_positions);
   h.add(v.smooth_normals);
   h.add(v.smooth_curvature);
