@@ -116,10 +116,24 @@ double max_color_diff(const Coloring& a, const Coloring& b) {
   return d;
 }
 
+/// The resident set size now, MiB (/proc/self/statm).
+double rss_mib() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return resident * (sysconf(_SC_PAGESIZE) / 1048576.0);
+}
+
+constexpr int kStages = 8;  // curvature, descriptors, distances, valleys, field, weights, factorization, other
+
 /// Plain numbers only: a child process sends it back through a pipe as bytes.
 struct Row {
   int faces = 0, vertices = 0;
   PreprocessTimings t;
+  double stage_rss[kStages] = {};  // the resident set at the start and end of each stage (the larger), MiB
+  double mesh_rss = 0;              // after reading and subdividing the mesh
   double preprocess = 0, preprocess_cpu = 0, solve = 0, refactor = -1, add = 0, undo = 0, remove = 0, err = -1, peak_mib = 0;
 };
 
@@ -143,7 +157,16 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
   r.faces = mesh.num_triangles();
   r.vertices = mesh.num_vertices();
+  r.mesh_rss = rss_mib();
   ColorizerOptions opt;
+  opt.progress = [&r](const std::string& stage, double) {
+    static const char* names[kStages - 1] = {"curvature", "descriptors", "distances", "valleys", "field", "weights",
+                                              "factorization"};
+    int k = kStages - 1;
+    for (int i = 0; i < kStages - 1; ++i)
+      if (stage == names[i]) k = i;
+    r.stage_rss[k] = std::max(r.stage_rss[k], rss_mib());
+  };
   opt.method = Method::Full;
   opt.solver.ordering = ordering;
   double t0 = now(), c0 = cpu_now();
@@ -176,6 +199,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   session.reset();  // the peak memory is that of one session
   if (r.faces > 2000000) return r;  // a second preprocessing: too long at these sizes
   // From-scratch references: every solve a numeric factorization.
+  opt.progress = {};
   opt.prefactor = false;
   opt.solver.incremental = false;
   Colorizer ref(mesh, opt);
@@ -277,6 +301,11 @@ int main(int argc, char** argv) {
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
         1000 * r.undo, 1000 * r.remove, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
+    if (r.faces > 2000000)
+      std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
+                  "valleys %.0f, field %.0f, weights %.0f, factorization %.0f\n",
+                  "", r.mesh_rss, r.stage_rss[0], r.stage_rss[1], r.stage_rss[2], r.stage_rss[3], r.stage_rss[4],
+                  r.stage_rss[5], r.stage_rss[6]);
     std::fflush(stdout);
   }
   std::printf(
