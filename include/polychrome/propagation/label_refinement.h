@@ -14,11 +14,14 @@
 
 namespace polychrome {
 
-/// Defaults measured on the PSB sets (full method): dev 0.9210 → 0.9257, sweep 0.9006 → 0.9044.
+/// Enabled, on the PSB sets (full method): dev 0.9210 → 0.9257, sweep 0.9006 → 0.9044 (basic, dev
+/// 0.906 → 0.916). Off by default: with dot-sized strokes (two points on a sphere) the fuzzy band
+/// covers most of the mesh and the cut shrinks one label to a small circle around its stroke
+/// (the minimum cut's shrinking bias); the band needs a bound before this can be the default.
 /// Without the data term (data = 0, the pure cut) dev fell to 0.9141: whole table legs and
 /// fingers flipped where the band was wide and a thin place was cheaper to cut.
 struct RefinementOptions {
-  bool enabled = true;
+  bool enabled = false;
   /// A face is fuzzy where the mean propagated values of its two leading labels differ by less
   /// than this (they sum to at most 1, so 0.5 = 0.25 against 0.75; 0.3 measured worse).
   double band = 0.5;
