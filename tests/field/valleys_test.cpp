@@ -80,7 +80,7 @@ TEST(Valleys, GridSmoothingMatchesRingPassesUnderNoise) {
   // of the passes must find the groove as well as they do, and the raw test must not.
   for (unsigned seed : {3u, 4u}) {
     const auto g = test::grooved_plate(200, 0.001, seed);
-    ValleyOptions rings, grid, raw;
+    ValleyOptions rings = rtsc(), grid = rtsc(), raw = rtsc();  // the detector at rtsc's threshold
     rings.smoothing_diagonal = grid.smoothing_diagonal = 0.01;
     rings.max_smoothing_passes = 1000;
     grid.max_smoothing_passes = 0;
