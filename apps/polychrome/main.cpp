@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     return kBadInput;
   } catch (const SolverError& e) {
     std::cerr << "polychrome: internal error: " << e.what()
-              << " (a bug in polychrome, not in the input: please report it with the input files)\n";
+              << " (not a fault of the input; with the default weights a bug in polychrome: please report it with the input files)\n";
     return kInternal;
   } catch (const OutputError& e) {
     std::cerr << "polychrome: " << e.what() << "\n";

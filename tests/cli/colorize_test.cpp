@@ -167,6 +167,21 @@ TEST(Cli, UnwritableOutputExitsOneWithoutPartialFiles) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Cli, SolverFailureIsAnInternalErrorExitThreeWithoutOutput) {
+  // Eq. 4 taken literally (--weights literal) makes Levin's system singular on the demo camel:
+  // a numerical failure on valid input is exit 3 ("internal error"), never 1 (bad input).
+  const std::string dir = test::temp_dir(), out = dir + "/o.ply";
+  std::string log;
+  const int code = test::run(test::binary() + " colorize --weights literal -o " + q(out), &log);
+  if (code == 1 && log.find("demo") != std::string::npos) GTEST_SKIP() << "no demo mesh: " << log;
+  EXPECT_EQ(code, 3) << log;
+  EXPECT_NE(log.find("polychrome: internal error: "), std::string::npos) << log;
+  EXPECT_NE(log.find("singular"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
 TEST(Cli, ComponentWithoutScribbleWarnsOnceAndKeepsLabelMinusOne) {
   Fixture f;
   // A second, disconnected plate far away gets no stroke.
