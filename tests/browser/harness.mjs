@@ -13,7 +13,7 @@ export const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..')
 const require = createRequire(join(root, 'web', 'package.json'));
 const { chromium } = require('playwright-core');
 export const binary = process.env.POLYCHROME_BINARY || join(root, 'build', 'polychrome');
-export const sharedMeshes = '/work/shared/data/meshes';
+export const sharedMeshes = process.env.POLYCHROME_SHARED_MESHES || resolve(root, '..', 'shared', 'data', 'meshes');  // ../shared beside the checkout
 export const haveShared = existsSync(sharedMeshes);
 
 /// Starts `polychrome serve MESH --port 0 ...extra`; resolves with {proc, url} once the URL is printed.
@@ -152,6 +152,7 @@ export const dist3 = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 /// {positions: [[x,y,z]...], faces: [[v...]...]} from OBJ or OFF text (polygons kept).
 export function parseMesh(path) {
+  if (/\.ply$/i.test(path)) return withBounds(parseBinaryPly(readFileSync(path)));
   const text = readFileSync(path, 'utf8');
   const positions = [], faces = [];
   if (/\.off$/i.test(path)) {
@@ -180,9 +181,72 @@ export function parseMesh(path) {
       }
     }
   }
+  return withBounds({ positions, faces });
+}
+
+function withBounds({ positions, faces }) {
   let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   for (const p of positions) for (let k = 0; k < 3; ++k) { lo[k] = Math.min(lo[k], p[k]); hi[k] = Math.max(hi[k], p[k]); }
   return { positions, faces, diagonal: dist3(lo, hi), lo, hi };
+}
+
+/// Binary little-endian PLY with float x y z first in `vertex` (other vertex properties of fixed
+/// size skipped) and either `face` or `tristrips` lists of int/uint indices with a uchar/int count.
+/// Strips as the PLY convention has them: triangle i is (s_i, s_i+1, s_i+2) with the first two
+/// swapped for odd i, -1 restarts, degenerate (glue) triangles dropped; each triangle one face.
+function parseBinaryPly(buf) {
+  const end = buf.indexOf('end_header\n');
+  const header = buf.subarray(0, end).toString('latin1').split('\n').map((l) => l.trim());
+  if (!header.some((l) => l === 'format binary_little_endian 1.0')) throw new Error('only binary little-endian PLY');
+  const size = { char: 1, uchar: 1, int8: 1, uint8: 1, short: 2, ushort: 2, int16: 2, uint16: 2,
+    int: 4, uint: 4, int32: 4, uint32: 4, float: 4, float32: 4, double: 8, float64: 8 };
+  const elements = [];
+  for (const l of header) {
+    const w = l.split(/\s+/);
+    if (w[0] === 'element') elements.push({ name: w[1], count: Number(w[2]), props: [] });
+    else if (w[0] === 'property') elements.at(-1).props.push(w[1] === 'list' ? { list: true, count: w[2], type: w[3], name: w[4] } : { type: w[1], name: w[2] });
+  }
+  const dv = new DataView(buf.buffer, buf.byteOffset + end + 'end_header\n'.length);
+  let at = 0;
+  const read = (t) => {
+    let v;
+    switch (t) {
+      case 'uchar': case 'uint8': v = dv.getUint8(at); break;
+      case 'char': case 'int8': v = dv.getInt8(at); break;
+      case 'int': case 'int32': v = dv.getInt32(at, true); break;
+      case 'uint': case 'uint32': v = dv.getUint32(at, true); break;
+      case 'float': case 'float32': v = dv.getFloat32(at, true); break;
+      default: throw new Error(`PLY type ${t} not read by the test`);
+    }
+    at += size[t];
+    return v;
+  };
+  const positions = [], faces = [];
+  for (const e of elements) {
+    for (let i = 0; i < e.count; ++i) {
+      const row = {};
+      for (const p of e.props) {
+        if (!p.list) { row[p.name] = read(p.type); continue; }
+        const n = read(p.count), idx = new Array(n);
+        for (let j = 0; j < n; ++j) idx[j] = read(p.type);
+        row[p.name] = idx;
+      }
+      if (e.name === 'vertex') positions.push([row.x, row.y, row.z]);
+      else if (e.name === 'face') faces.push(row.vertex_indices ?? row.vertex_index);
+      else if (e.name === 'tristrips') {
+        let run = 0, w0 = -1, w1 = -1;
+        for (const c of row.vertex_indices) {
+          if (c === -1) { run = 0; continue; }
+          if (run >= 2) {
+            const [a, b] = run % 2 === 0 ? [w0, w1] : [w1, w0];
+            if (a !== b && b !== c && a !== c) faces.push([a, b, c]);
+          }
+          w0 = w1; w1 = c; ++run;
+        }
+      }
+    }
+  }
+  return { positions, faces };
 }
 
 /// A scribble point's world position read against the input mesh: face + bary on the face's

@@ -3,7 +3,7 @@
 // page's camera and an independent raycast; loaded strokes are drawn on their points; the
 // valleys overlay covers the triangles `polychrome analyze --show valleys` marks.
 //
-// Needs /work/shared/data/meshes (skips, saying so, when it is absent).
+// Needs ../shared/data/meshes beside the checkout (skips, saying so, when it is absent).
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -71,6 +71,7 @@ const meshes = [
   { file: 'spot.obj', name: 'spot (triangles, 5.9K faces)' },
   { file: 'beast.obj', name: 'beast (quads and polygons, 32K faces)' },
   { file: 'nefertiti.obj', name: 'nefertiti (100K faces, z up)' },
+  { file: 'igea.ply', name: 'igea (268K faces, binary PLY triangle strips)' },
 ];
 
 const only = process.env.POLYCHROME_MESHES ? process.env.POLYCHROME_MESHES.split(',') : null;
