@@ -10,6 +10,7 @@
 #include "polychrome/descriptors/spin_descriptors.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -83,7 +84,7 @@ struct CellBuffers {
 };
 
 void grid_search(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const std::vector<double>& H,
-                 const Params& prm, std::vector<SpinImage>& out) {
+                 const Params& prm, std::vector<SpinImage>& out, const std::function<void(double)>& progress) {
   const int n = static_cast<int>(P.size());
   Vec3 lo = P[0], hi = P[0];
   for (const Vec3& p : P) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -113,10 +114,15 @@ void grid_search(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const s
   const bool angle_test = prm.cos_support >= -1;
 
   tbb::enumerable_thread_specific<CellBuffers> tls;
+  std::atomic<int> cells_done{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, ncells, 1), [&](const tbb::blocked_range<int>& range) {
     CellBuffers& buf = tls.local();
     Accumulator acc;
     for (int c = range.begin(); c != range.end(); ++c) {
+      if (progress) {  // every 5% of the cells
+        const long d = cells_done.fetch_add(1, std::memory_order_relaxed) + 1;
+        if (d * 20 / ncells != (d - 1) * 20 / ncells) progress(double(d) / ncells);
+      }
       const uint64_t k = cell_key[c];
       const int64_t cx = int64_t(k >> 42), cy = int64_t((k >> 21) & (kMaxCells * 2 - 1)),
                     cz = int64_t(k & (kMaxCells * 2 - 1));
@@ -236,7 +242,7 @@ void kdtree_search(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const
 
 std::vector<SpinImage> spin_descriptors(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                                         const std::vector<double>& mean_curvature, double bin_width,
-                                        const SpinOptions& options) {
+                                        const SpinOptions& options, const std::function<void(double)>& progress) {
   const size_t n = positions.size();
   if (normals.size() != n || mean_curvature.size() != n)
     throw InputError(kWhere, "input", std::to_string(n) + " positions but " + std::to_string(normals.size()) +
@@ -256,7 +262,7 @@ std::vector<SpinImage> spin_descriptors(const std::vector<Vec3>& positions, cons
   prm.bilinear = options.bilinear;
   if (options.support_angle_deg < 180) prm.cos_support = std::cos(options.support_angle_deg * M_PI / 180.0);
   if (options.search == NeighbourSearch::KdTree) kdtree_search(positions, normals, mean_curvature, prm, out);
-  else grid_search(positions, normals, mean_curvature, prm, out);
+  else grid_search(positions, normals, mean_curvature, prm, out, progress);
   return out;
 }
 

@@ -117,7 +117,11 @@ void prune_components(const Topology& topo, const std::vector<double>& strength,
 }  // namespace
 
 std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const Curvature& curvature,
-                                   double median_edge, const ValleyOptions& o) {
+                                   double median_edge, const ValleyOptions& o,
+                                   const std::function<void(double)>& progress) {
+  auto report = [&](double f) {
+    if (progress) progress(f);
+  };
   const char* where = "field/valleys";
   detail::check_mesh_topology(mesh, topo, where);
   const size_t nv = mesh.positions.size();
@@ -167,6 +171,7 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
       for (size_t v = 0; v < nv; ++v) n[v] = curvature.d1[v].cross(curvature.d2[v]).normalized();
       if (grid) n = grid->smooth_vectors(n, true);
       rings([&](double r) { n = smooth_normals(mesh, topo, n, r); });
+      report(0.2);
       smoothed = principal_curvatures(mesh, topo, n, CurvatureOptions{.derivatives = !o.smooth_curvature});
     } else {
       smoothed = curvature;
@@ -174,11 +179,14 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
     if (o.smooth_curvature) {
       if (grid) grid->smooth_curvature(smoothed);
       rings([&](double r) { smooth_curvature(mesh, topo, smoothed, r); });
+      report(0.4);
       curvature_derivatives(mesh, topo, smoothed);
+      report(0.6);
     }
     if (o.smooth_derivatives) {
       if (grid) grid->smooth_curvature_derivatives(smoothed);
       rings([&](double r) { smooth_curvature_derivatives(mesh, topo, smoothed, r); });
+      report(0.8);
     }
     c = &smoothed;
   }
@@ -189,10 +197,11 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
   std::vector<double> strength(nt, 0.0);
   tbb::parallel_for(tbb::blocked_range<int>(0, nt, 4096), [&](const tbb::blocked_range<int>& r) {
     for (int t = r.begin(); t < r.end(); ++t) {
-      const double s = face_valley_strength(mesh, *c, mesh.triangles[t], tau, o);
+      const double s = face_valley_strength(mesh, *c, mesh.triangles[t], tau, o);  // (1)-(3) above
       if (s >= 0) valley[t] = 1, strength[t] = s;
     }
   });
+  report(0.9);
   if (o.min_component_strength > 0) prune_components(topo, strength, o.min_component_strength, valley);
   return valley;
 }

@@ -146,7 +146,8 @@ struct Colorizer::Impl {
     if (curvature.dcurv.size() != mesh.positions.size())
       timings.curvature += timed("curvature", [&] { curvature_derivatives(mesh, topo, curvature); });
     timings.valleys = timed("valleys", [&] {
-      detected_valleys = median_edge > 0 ? polychrome::valley_triangles(mesh, topo, curvature, median_edge, options.valleys)
+      detected_valleys = median_edge > 0 ? polychrome::valley_triangles(mesh, topo, curvature, median_edge, options.valleys,
+                                                                       [this](double f) { progress("valleys", f); })
                                          : std::vector<char>(mesh.num_triangles(), 0);
     });
     if (before_field) before_field();
@@ -218,7 +219,9 @@ struct Colorizer::Impl {
   void compute_similarity() {
     std::vector<SpinImage> spin;
     timings.descriptors = timed("descriptors", [&] {
-      if (median_edge > 0) spin = spin_descriptors(mesh.positions, normals, H, median_edge, options.spin);
+      if (median_edge > 0)
+        spin = spin_descriptors(mesh.positions, normals, H, median_edge, options.spin,
+                                [this](double f) { progress("descriptors", f); });
       else spin.assign(mesh.num_vertices(), SpinImage{});  // no edge of positive length: every descriptor alike
     });
     timings.distances = timed("distances", [&] {

@@ -321,7 +321,7 @@ TEST(Session, ProgressMovesWithinTheLongStages) {
   o.colorizer.progress = [&seen](const std::string& stage, double f) { seen.emplace_back(stage, f); };
   Session s(server_mesh(), Scribbles{}, o);
   s.preprocess();
-  for (const char* stage : {"curvature", "distances", "field"}) {
+  for (const char* stage : {"curvature", "descriptors", "distances", "valleys", "field"}) {
     double last = -1;
     bool inside = false;
     for (const auto& [name, f] : seen)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "polychrome/mesh.h"
@@ -34,9 +35,11 @@ struct SpinOptions {
 /// (v itself adds 0). Not normalized (Eq. 2 divides by MaxD).
 ///   positions, normals, H: #V each; bin_width > 0 (the paper: the median edge length).
 /// Returns #V descriptors. Throws InputError on size mismatch, a non-positive or non-finite bin
-/// width, or non-finite input. TBB-parallel.
+/// width, or non-finite input. TBB-parallel. `progress`, when set, is called with the fraction
+/// done (every 5%, from the worker threads).
 std::vector<SpinImage> spin_descriptors(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                                         const std::vector<double>& mean_curvature, double bin_width,
-                                        const SpinOptions& options = {});
+                                        const SpinOptions& options = {},
+                                        const std::function<void(double)>& progress = {});
 
 }  // namespace polychrome

@@ -2,6 +2,7 @@
 // with the face test of rtsc draw_face_ridges; docs/algorithm.md §2).
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "polychrome/geometry/curvature.h"
@@ -49,8 +50,10 @@ struct ValleyOptions {
 ///   (3) |k1| interpolated at a crossing (at |e_p| / (|e_p| + |e_q|) from p), or at the centroid when
 ///       all three edges cross, exceeds τ = threshold / median_edge.
 /// curvature must hold dcurv (CurvatureOptions::derivatives). Throws InputError on size mismatch or
-/// median_edge <= 0.
+/// median_edge <= 0. `progress`, when set, is called with the fraction done between the steps
+/// (smoothing of normals, curvature, derivatives; the face test).
 std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const Curvature& curvature,
-                                   double median_edge, const ValleyOptions& options = {});
+                                   double median_edge, const ValleyOptions& options = {},
+                                   const std::function<void(double)>& progress = {});
 
 }  // namespace polychrome
