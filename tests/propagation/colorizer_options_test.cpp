@@ -112,3 +112,19 @@ TEST(ColorizerOptions, TheKeyFollowsTheMesh) {
   b.positions[7].x() += 1e-9;
   EXPECT_NE(preprocess_key(a, {}), preprocess_key(b, {}));
 }
+
+TEST(ColorizerOptions, EachDefaultLivesInItsStagesStruct) {
+  // The session adds no defaults of its own: a ColorizerOptions built from default-constructed
+  // stage structs is the default ColorizerOptions (an override in colorizer_options.h fails here).
+  const ColorizerOptions d;
+  ColorizerOptions s;
+  s.spin = SpinOptions{};
+  s.valleys = ValleyOptions{};
+  s.field = FieldOptions{};
+  EXPECT_EQ(preprocess_options_hash(s), preprocess_options_hash(d));
+  EXPECT_EQ(d.field.min_norm, FieldOptions{}.min_norm);
+  EXPECT_EQ(d.valleys.threshold, ValleyOptions{}.threshold);
+  EXPECT_EQ(d.weights.mode, WeightOptions{}.mode);
+  EXPECT_EQ(d.weights.global_power, WeightOptions{}.global_power);
+  EXPECT_EQ(d.solver.max_incremental_rows, PropagationOptions{}.max_incremental_rows);
+}

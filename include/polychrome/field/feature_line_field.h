@@ -15,7 +15,11 @@ struct FieldOptions {
   /// (false, negative weights can make it indefinite: a SolverError).
   bool clamp_negative_cotan = true;
   double max_abs_cot = 1e5;          ///< |cot| clamp for near-degenerate angles
-  double min_norm = 1e-8;            ///< |F| below this after the solve gives F = 0 (no direction)
+  /// |F| below this after the solve (before normalizing) gives F = 0: no direction, no penalty.
+  /// 0.3, measured on the PSB dev set (README, "Quality, measured"): where the harmonic field's
+  /// vectors cancel, far from any valley, their direction is noise and would put penalties, i.e.
+  /// barriers, across regions. 1e-8 keeps every direction the solve defines.
+  double min_norm = 0.3;
 };
 
 struct FeatureLineField {

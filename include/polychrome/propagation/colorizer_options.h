@@ -31,15 +31,7 @@ struct ColorizerOptions {
   /// Full: P ← P^penalty_power before Eq. 8 (1 is Eq. 7; < 1 strengthens small angles).
   double penalty_power = 1.0;
   ValleyOptions valleys;            ///< Sec. 4.2 valley faces
-  /// Sec. 4.2 feature-line field. min_norm = 0.3 (measured; the field's own default is 1e-8):
-  /// where the harmonic field's vectors cancel (|F| before normalization < 0.3) its direction is
-  /// noise and would put penalties, i.e. barriers, across regions far from any valley; there
-  /// F = 0, P = 0.
-  FieldOptions field = [] {
-    FieldOptions f;
-    f.min_norm = 0.3;
-    return f;
-  }();
+  FieldOptions field;               ///< Sec. 4.2 feature-line field
   /// Lai et al.'s concave-crease factor multiplied into the geometric weight (concavity_weights.h);
   /// off by default (strength 0; measurements: README, "Quality, measured").
   ConcavityOptions concavity;
