@@ -154,12 +154,15 @@ export function frameView(preset = 'home') {
   app.viewPreset = preset;
 }
 
-/// Shows the colors: the server's blend, or in the flat view each vertex's leading label color.
+/// Shows the colors: the server's blend, or in the flat view each vertex's leading label color,
+/// or the uncertainty overlay's margins (views.js).
 export function showColors() {
   if (!view.mesh || !app.colorBytes) return;
   const attr = view.mesh.geometry.getAttribute('color');
-  const a = attr.array, bytes = app.colorBytes;
-  const flat = app.flat && app.labels && app.status && app.status.label_colors;
+  const a = attr.array;
+  const overlay = app.uncertaintyOn && app.uncertaintyBytes && app.uncertaintyBytes.length === a.length;
+  const bytes = overlay ? app.uncertaintyBytes : app.colorBytes;  // the uncertainty overlay's colors
+  const flat = !overlay && app.flat && app.labels && app.status && app.status.label_colors;
   const rgb = flat ? app.status.label_colors.map((c) => [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16))) : null;
   for (let v = 0, n = a.length / 3; v < n; ++v) {
     const l = flat ? app.labels[v] : -1;

@@ -13,6 +13,8 @@ export const app = {
   color: PALETTE[0],
   brush: 6,
   flat: false,              // flat view: each vertex in its leading label's color
+  crisp: false,             // crisp view: the mesh cut along the region borders (views.js)
+  uncertaintyOn: false,     // uncertainty overlay: margins and the "where next" rings
   mirror: 'off',            // 'off' | 'auto' | 'x' | 'y' | 'z'
   mirrorPlane: null,        // {axis, offset, error} found or set
   up: 'auto',               // 'auto' | 'y' | 'z'
@@ -29,6 +31,10 @@ export const app = {
   colorsVersion: -1,
   labels: null,             // Int32Array #V, the leading label per vertex (/api/labels)
   labelsVersion: -1,
+  crispGeometry: null,      // decoded /api/crisp-geometry
+  crispVersion: -1,
+  uncertainty: null,        // /api/uncertainty
+  uncertaintyBytes: null,   // its per-vertex colors
   online: true,             // false while the server does not answer
   // in flight
   strokesVersion: 0,        // bumps whenever the overlay is rebuilt
@@ -46,7 +52,7 @@ export const app = {
 /// The scene objects (set by scene.js and overlays.js).
 export const view = {
   renderer: null, scene: null, camera: null, controls: null, canvas: null,
-  mesh: null, strokeOverlay: null, valleyOverlay: null, cursor: null, live: null,
+  mesh: null, crispMesh: null, hint: null, strokeOverlay: null, valleyOverlay: null, cursor: null, live: null,
   bboxDiagonal: 1,
 };
 

@@ -7,6 +7,7 @@ import { buildStrokeOverlay, refreshValleys } from './overlays.js';
 import { showColors } from './scene.js';
 import { message, report, showStatus, showUnreachable } from './status.js';
 import { app } from './state.js';
+import { refreshCrisp, refreshUncertainty } from './views.js';
 
 const MAX_RETRIES = 4;
 let pending = 0;  // changes queued or in flight
@@ -16,7 +17,9 @@ export async function refreshColors() {
   app.colorBytes = new Uint8Array(buffer);
   app.colorsVersion = version;
   if (app.flat) await refreshLabels();
+  if (app.uncertaintyOn) await refreshUncertainty();
   showColors();
+  if (app.crisp) await refreshCrisp();
 }
 
 export async function refreshLabels() {

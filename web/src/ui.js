@@ -6,6 +6,7 @@ import { message, report } from './status.js';
 import { $, PALETTE, app, strokeKey, view } from './state.js';
 import { change, refreshLabels, setMethod, step } from './sync.js';
 import { setMirror } from './tools.js';
+import { setCrisp, setUncertainty } from './views.js';
 
 export function setTool(t) {
   app.tool = t;
@@ -182,6 +183,11 @@ export function initUI() {
   $('show-strokes').addEventListener('change', () => { if (view.strokeOverlay) view.strokeOverlay.visible = $('show-strokes').checked; requestRender(); });
   $('show-valleys').addEventListener('change', () => refreshValleys().catch(report));
   $('flat').addEventListener('change', (e) => setFlat(e.target.checked));
+  $('crisp').addEventListener('change', (e) => setCrisp(e.target.checked));
+  $('uncertainty').addEventListener('change', (e) => setUncertainty(e.target.checked));
+  $('export-crisp').addEventListener('change', (e) => {  // ?crisp=1 on the formats that have it
+    for (const f of ['ply', 'glb', 'obj', '3mf']) $(`download-${f}`).href = `/api/mesh.${f}${e.target.checked ? '?crisp=1' : ''}`;
+  });
   $('method').addEventListener('change', (e) => setMethod(e.target.value));
   $('mirror').addEventListener('change', (e) => setMirror(e.target.value));
   $('up').addEventListener('change', (e) => { app.up = e.target.value; frameView('home'); });
@@ -224,6 +230,8 @@ export function initUI() {
     else if (k === '3') frameView('top');
     else if (k === 'r' || k === 'home') frameView('home');
     else if (k === 'v') setFlat(!app.flat);
+    else if (k === 'c') setCrisp(!app.crisp);
+    else if (k === 'u') setUncertainty(!app.uncertaintyOn);
     else if (k === 's') { $('show-strokes').click(); }
     else if ((k === 'delete' || k === 'backspace') && app.selected) deleteStroke(app.selected);
     else if (k === 'escape') { app.selected = null; refreshStrokes(); }
