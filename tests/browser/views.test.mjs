@@ -334,3 +334,21 @@ describe('the uncertainty overlay', () => {
     assert.ok(worst <= 1, `the blended colors are shown again (worst ${worst})`);
   });
 });
+
+describe('the crisp view after clearing', () => {
+  test('no region colors are left on the crisp mesh', async () => {
+    await press('c');
+    await page.waitForFunction(() => window.polychrome.debug.crispShown());
+    await page.locator('#clear-all').click();
+    await settled(page);
+    await page.waitForFunction(() => window.polychrome.status.strokes === 0 && window.polychrome.crispVersion === window.polychrome.status.version);
+    const crisp = await crispGeometry();
+    assert.equal(crisp.K, 0);
+    const shown = await page.evaluate(() => ({ K: window.polychrome.crispGeometry.K, T: window.polychrome.crispGeometry.T }));
+    assert.deepEqual(shown, { K: 0, T: crisp.T });
+    const cam = await pageCamera(page);
+    const px = await pixels([[cam.width / 2, cam.height / 2]]);
+    assert.ok(Math.max(...px[0]) - Math.min(...px[0]) <= 6, `the mesh is gray (${px[0]})`);
+    await press('c');
+  });
+});

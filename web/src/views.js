@@ -58,6 +58,15 @@ function applyVisibility() {
   requestRender();
 }
 
+function dropCrispMesh() {
+  if (!view.crispMesh) return;
+  view.scene.remove(view.crispMesh);
+  view.crispMesh.geometry.dispose();
+  view.crispMesh.material.dispose();
+  view.crispMesh = null;
+  app.crispGeometry = null;
+}
+
 export async function refreshCrisp() {
   if (!app.crisp || !view.mesh) return applyVisibility();
   if (app.crispVersion === app.colorsVersion && view.crispMesh) return applyVisibility();
@@ -65,12 +74,15 @@ export async function refreshCrisp() {
   try {
     got = await getBinary('/api/crisp-geometry');
   } catch (e) {
-    if (e.status === 503) { app.crispVersion = -1; return applyVisibility(); }  // no propagation yet
-    throw e;
+    if (e.status !== 503) throw e;
+    // No propagation (no strokes yet, or preprocessing): the input mesh's colors are shown.
+    dropCrispMesh();
+    app.crispVersion = -1;
+    return applyVisibility();
   }
+  dropCrispMesh();
   app.crispGeometry = decodeCrisp(got.buffer);
   app.crispVersion = got.version;
-  if (view.crispMesh) { view.scene.remove(view.crispMesh); view.crispMesh.geometry.dispose(); view.crispMesh.material.dispose(); }
   view.crispMesh = buildCrispMesh(app.crispGeometry);
   view.scene.add(view.crispMesh);
   applyVisibility();
