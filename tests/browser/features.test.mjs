@@ -156,7 +156,7 @@ describe('feedback', () => {
   test('the help line lists every shortcut', async () => {
     const help = await page.locator('#help').textContent();
     for (const key of ['P paint', 'F feature line', 'E eraser', 'I or Alt+click', '[ ]', '1 front', '2 side', '3 top',
-      'R reset view', 'V flat', 'S strokes', 'Delete', 'Esc', 'Ctrl+Z', 'Ctrl+Shift+Z', 'Ctrl+Y', 'right-drag orbit', 'wheel zoom', 'Shift+drag pan'])
+      'R reset view', 'V flat', 'C crisp', 'U uncertainty', 'S strokes', 'Delete', 'Esc', 'Ctrl+Z', 'Ctrl+Shift+Z', 'Ctrl+Y', 'right-drag orbit', 'wheel zoom', 'Shift+drag pan'])
       assert.ok(help.includes(key), `help lists "${key}": ${help}`);
   });
 
