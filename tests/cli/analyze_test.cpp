@@ -1,7 +1,6 @@
 // End-to-end runs of `polychrome analyze --show uncertainty`: where the propagation is least sure.
 #include <cmath>
 #include <filesystem>
-#include <regex>
 
 #include <gtest/gtest.h>
 
@@ -39,9 +38,11 @@ TEST(CliAnalyze, UncertaintyIsDarkestHalfwayBetweenTwoStrokes) {
   EXPECT_NEAR(u.positions[darkest].x(), 5.0, 0.5);
   const int left = 2;  // x = 0.5, on the red stroke: sure
   EXPECT_GT((*u.colors)[left].sum(), lo + 1.0);
-  std::smatch sm;
-  ASSERT_TRUE(std::regex_search(out, sm, std::regex(R"(center \(([-0-9.e]+), ([-0-9.e]+), ([-0-9.e]+)\))"))) << out;
-  EXPECT_NEAR(std::stod(sm[1]), 5.0, 0.5);
+  // The first region's line reads "... center (x, y, z) ..." (no std::regex: GCC 12 warns
+  // inside it under the sanitizers, and the build treats warnings as errors).
+  const size_t at = out.find("center (");
+  ASSERT_NE(at, std::string::npos) << out;
+  EXPECT_NEAR(std::stod(out.substr(at + 8)), 5.0, 0.5) << out;
   std::error_code ec;
   fs::remove_all(dir, ec);
 }
