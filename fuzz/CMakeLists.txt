@@ -18,7 +18,7 @@ target_compile_options(polychrome_fuzz_core PUBLIC ${POLYCHROME_FUZZ_FLAGS})
 target_link_options(polychrome_fuzz_core PUBLIC -fsanitize=address,undefined)
 target_link_libraries(polychrome_fuzz_core
   PUBLIC Eigen3::Eigen polychrome_flags
-  PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads)
+  PRIVATE polychrome_suitesparse nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads ZLIB::ZLIB)
 
 foreach(target fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_gltf fuzz_scribbles)
   add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)

@@ -154,7 +154,7 @@ struct Header {
 
 Property parse_property(std::string_view rest, const std::string& name, const std::string& place) {
   Property p;
-  std::string_view t1, tok;
+  std::string_view t1;
   if (!next_token(rest, t1)) fail(name, place, "'property' needs a type and a name");
   if (t1 == "list") {
     std::string_view ct, it;
