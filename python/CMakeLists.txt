@@ -18,7 +18,11 @@ target_link_libraries(polychrome_python PRIVATE polychrome_core)
 install(TARGETS polychrome_python LIBRARY DESTINATION ${POLYCHROME_PYTHON_INSTALL_DIR})
 
 # tests/python (pytest, Debian's python3-pytest) against build/python and build/polychrome.
-if(POLYCHROME_TESTS)
+# Not in a sanitized build: an ASan-instrumented module cannot be loaded into Debian's
+# uninstrumented interpreter (the Release build runs tests/python).
+if(POLYCHROME_TESTS AND POLYCHROME_SANITIZE)
+  message(STATUS "polychrome: sanitized build: tests/python run in the unsanitized build only")
+elseif(POLYCHROME_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"
     RESULT_VARIABLE POLYCHROME_PYTEST_MISSING OUTPUT_QUIET ERROR_QUIET)
   if(POLYCHROME_PYTEST_MISSING)
