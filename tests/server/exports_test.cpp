@@ -33,7 +33,7 @@ CrispGeometry parse(const std::string& b) {
     vec.resize(n);
     const size_t bytes = n * sizeof(vec[0]);
     EXPECT_LE(at + bytes, b.size());
-    if (at + bytes <= b.size()) std::memcpy(vec.data(), b.data() + at, bytes);
+    if (bytes > 0 && at + bytes <= b.size()) std::memcpy(vec.data(), b.data() + at, bytes);
     at += bytes;
   };
   take(g.positions, 3 * size_t(g.V));
