@@ -5,66 +5,21 @@
 //   (tests/browser/run.sh builds web/ first and passes the binary)
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { createInterface } from 'node:readline';
-
-const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
-const require = createRequire(join(root, 'web', 'package.json'));
-const { chromium } = require('playwright-core');
-const binary = process.env.POLYCHROME_BINARY || process.argv[2] || join(root, 'build', 'polychrome');
-
-// ---------------------------------------------------------------- a small mesh
-
-/// Icosphere (subdivided icosahedron) with a bump field, so the shading shows relief.
-function bumpySphereOff(levels) {
-  const t = (1 + Math.sqrt(5)) / 2;
-  let v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
-    [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]];
-  let f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
-    [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]];
-  const norm = (p) => { const l = Math.hypot(...p); return p.map((x) => x / l); };
-  v = v.map(norm);
-  for (let l = 0; l < levels; ++l) {
-    const mid = new Map();
-    const m = (a, b) => {
-      const k = a < b ? `${a},${b}` : `${b},${a}`;
-      if (!mid.has(k)) { v.push(norm(v[a].map((x, i) => (x + v[b][i]) / 2))); mid.set(k, v.length - 1); }
-      return mid.get(k);
-    };
-    f = f.flatMap(([a, b, c]) => { const ab = m(a, b), bc = m(b, c), ca = m(c, a); return [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]; });
-  }
-  const bumped = v.map((p) => { const r = 1 + 0.04 * Math.sin(6 * p[0]) * Math.sin(6 * p[1]) * Math.sin(6 * p[2]); return p.map((x) => x * r); });
-  return { V: v.length, F: f.length, text: `OFF\n${v.length} ${f.length} 0\n${bumped.map((p) => p.map((x) => x.toFixed(6)).join(' ')).join('\n')}\n${f.map((x) => `3 ${x.join(' ')}`).join('\n')}\n` };
-}
+import { join } from 'node:path';
+import { icosphereOff, launchBrowser, startServer as startServe, stopServer } from './harness.mjs';
 
 // ---------------------------------------------------------------- fixtures
 
 const work = mkdtempSync(join(tmpdir(), 'polychrome-browser-'));
-const sphere = bumpySphereOff(3);
+/// An icosphere with a bump field, so the shading shows relief.
+const sphere = icosphereOff(3, { radius: (p) => 1 + 0.04 * Math.sin(6 * p[0]) * Math.sin(6 * p[1]) * Math.sin(6 * p[2]) });
+const meshPath = join(work, 'sphere.off');
+writeFileSync(meshPath, sphere.text);
 let server, url, context, page;
 
-async function startServer() {
-  const meshPath = join(work, 'sphere.off');
-  writeFileSync(meshPath, sphere.text);
-  const proc = spawn(binary, ['serve', meshPath, '--port', '0', '--session-dir', join(work, 'session'), '--quiet'], {
-    stdio: ['ignore', 'pipe', 'pipe'],
-  });
-  let stderr = '';
-  proc.stderr.on('data', (d) => { stderr += d; });
-  const first = await new Promise((res, rej) => {
-    const rl = createInterface({ input: proc.stdout });
-    rl.once('line', res);
-    proc.once('exit', (code) => rej(new Error(`polychrome serve exited with ${code}: ${stderr}`)));
-    setTimeout(() => rej(new Error(`no URL from polychrome serve after 30 s: ${stderr}`)), 30000);
-  });
-  assert.match(first, /^http:\/\/127\.0\.0\.1:\d+\/$/, 'the first stdout line is the URL');
-  return { proc, url: first };
-}
+const startServer = () => startServe(meshPath, ['--session-dir', join(work, 'session')]);
 
 async function api(path, init) {
   const r = await fetch(new URL(path, url), init);
@@ -73,15 +28,7 @@ async function api(path, init) {
 
 before(async () => {
   ({ proc: server, url } = await startServer());
-  context = await chromium.launchPersistentContext(join(work, 'profile'), {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    viewport: { width: 960, height: 640 },
-    acceptDownloads: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync',
-      '--use-gl=angle', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-  });
+  context = await launchBrowser(join(work, 'profile'));
   page = context.pages()[0] || await context.newPage();
   page.on('pageerror', (e) => console.error('page error:', e.message));
   await page.goto(url);
@@ -91,7 +38,7 @@ before(async () => {
 
 after(async () => {
   if (context) await context.close();
-  if (server) server.kill('SIGTERM');
+  await stopServer(server);
   rmSync(work, { recursive: true, force: true });
 });
 

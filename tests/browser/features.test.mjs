@@ -8,33 +8,16 @@ import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSy
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import {
-  dist3, dragPath, hexRGB, launchBrowser, openApp, parseMesh, pointOnInput, settled, startServer, stopServer,
+  dist3, dragPath, hexRGB, icosphereOff, launchBrowser, openApp, parseMesh, pointOnInput, settled, startServer, stopServer,
 } from './harness.mjs';
 
 const work = mkdtempSync(join(tmpdir(), 'polychrome-features-'));
 
 /// An icosphere (level `levels`) with a bump even in x and odd in y and z: mirror-symmetric
 /// across x = 0 only. `scale` stretches it (z-up shapes).
-function sphereOff(levels, scale = [1, 1, 1]) {
-  const t = (1 + Math.sqrt(5)) / 2;
-  let v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
-    [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]];
-  let f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
-    [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]];
-  const norm = (p) => { const l = Math.hypot(...p); return p.map((x) => x / l); };
-  v = v.map(norm);
-  for (let l = 0; l < levels; ++l) {
-    const mid = new Map();
-    const m = (a, b) => {
-      const k = a < b ? `${a},${b}` : `${b},${a}`;
-      if (!mid.has(k)) { v.push(norm(v[a].map((x, i) => (x + v[b][i]) / 2))); mid.set(k, v.length - 1); }
-      return mid.get(k);
-    };
-    f = f.flatMap(([a, b, c]) => { const ab = m(a, b), bc = m(b, c), ca = m(c, a); return [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]; });
-  }
-  const bumped = v.map((p) => { const r = 1 + 0.05 * Math.cos(5 * p[0]) * Math.sin(6 * p[1] + 0.3) * Math.sin(6 * p[2] + 0.2); return p.map((x, k) => x * r * scale[k]); });
-  return `OFF\n${v.length} ${f.length} 0\n${bumped.map((p) => p.map((x) => x.toFixed(6)).join(' ')).join('\n')}\n${f.map((x) => `3 ${x.join(' ')}`).join('\n')}\n`;
-}
+const sphereOff = (levels, scale = [1, 1, 1]) => icosphereOff(levels, {
+  radius: (p) => 1 + 0.05 * Math.cos(5 * p[0]) * Math.sin(6 * p[1] + 0.3) * Math.sin(6 * p[2] + 0.2), scale,
+}).text;
 
 const meshPath = join(work, 'sym.off');
 writeFileSync(meshPath, sphereOff(4));

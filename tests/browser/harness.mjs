@@ -16,6 +16,30 @@ export const binary = process.env.POLYCHROME_BINARY || join(root, 'build', 'poly
 export const sharedMeshes = process.env.POLYCHROME_SHARED_MESHES || resolve(root, '..', 'shared', 'data', 'meshes');  // ../shared beside the checkout
 export const haveShared = existsSync(sharedMeshes);
 
+/// An icosphere (the icosahedron subdivided `levels` times, on the unit sphere) as OFF text: vertex
+/// p is written at p × radius(p) × scale (per axis). Returns {V, F, text}.
+export function icosphereOff(levels, { radius = () => 1, scale = [1, 1, 1] } = {}) {
+  const t = (1 + Math.sqrt(5)) / 2;
+  let v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
+    [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]];
+  let f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
+    [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]];
+  const norm = (p) => { const l = Math.hypot(...p); return p.map((x) => x / l); };
+  v = v.map(norm);
+  for (let l = 0; l < levels; ++l) {
+    const mid = new Map();
+    const m = (a, b) => {
+      const k = a < b ? `${a},${b}` : `${b},${a}`;
+      if (!mid.has(k)) { v.push(norm(v[a].map((x, i) => (x + v[b][i]) / 2))); mid.set(k, v.length - 1); }
+      return mid.get(k);
+    };
+    f = f.flatMap(([a, b, c]) => { const ab = m(a, b), bc = m(b, c), ca = m(c, a); return [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]; });
+  }
+  const placed = v.map((p) => { const r = radius(p); return p.map((x, k) => x * r * scale[k]); });
+  const text = `OFF\n${v.length} ${f.length} 0\n${placed.map((p) => p.map((x) => x.toFixed(6)).join(' ')).join('\n')}\n${f.map((x) => `3 ${x.join(' ')}`).join('\n')}\n`;
+  return { V: v.length, F: f.length, text };
+}
+
 /// Starts `polychrome serve MESH --port 0 ...extra`; resolves with {proc, url} once the URL is printed.
 export async function startServer(meshPath, extra = []) {
   const proc = spawn(binary, ['serve', meshPath, '--port', '0', '--quiet', ...extra], { stdio: ['ignore', 'pipe', 'pipe'] });

@@ -12,8 +12,8 @@
 namespace polychrome {
 
 struct ValleyOptions {
-  /// strength τ = threshold / median edge (rtsc rv_thresh / feature_size). 0.2 measured best on the
-  /// PSB dev set (rtsc uses 0.1): fewer weak valleys cutting regions apart (README, "Quality, measured").
+  /// strength τ = threshold / median edge (rtsc rv_thresh / feature_size; rtsc uses 0.1). The
+  /// default's measurement: README, "Quality, measured".
   double threshold = 0.2;
   bool extremum_test = true;      ///< keep a crossing only where |k1| has a maximum along d1 (rtsc test_rv)
   bool reject_unorientable = true;  ///< drop faces whose d1 cannot be oriented consistently (CGAL umbilic test)
@@ -21,18 +21,15 @@ struct ValleyOptions {
   // Smoothing before the test, for noisy scans (after trimesh2 diffuse.cc; geometry/diffusion.h):
   // normals → refit the curvature → smooth its tensors → recompute the derivatives → smooth them.
   // The σ used is the larger of the two settings; a σ below the 1-ring scale does nothing, so
-  // coarse meshes (b >~ 1% of the diagonal) are tested raw. σ = 0.5% of the diagonal keeps the
-  // test working under the paper's noise of 0.1% of the diagonal, where raw derivatives fail
-  // (README, "Quality, measured"). Set smoothing_diagonal = 0 for the raw (paper) test.
+  // coarse meshes (edges >~ 1% of the diagonal) are tested raw. The default σ is measured against
+  // vertex noise in README, "Quality, measured". smoothing_diagonal = 0 gives the raw (paper) test.
   double smoothing = 0;               ///< σ in median edge lengths
   double smoothing_diagonal = 0.005;  ///< σ as a fraction of the bounding-box diagonal
   /// Up to this many 1-ring passes (diffusion.h: k = σ² / s², growing as (σ / edge)²) the
   /// smoothing averages over rings; beyond, a sparse grid (grid_smoothing.h, a cost per vertex
   /// independent of σ) does σ² − passes_after_grid·s² of the variance and passes_after_grid ring
-  /// passes the rest (they remove the grid's cell-scale kinks). At the default σ: 3 passes on
-  /// Nefertiti (100K faces), 12 at 400K, 49 at 1.6M, 196 at 6.4M; the PSB meshes stay below 32,
-  /// so they are smoothed as before. Measured on Nefertiti x16 (1.6M faces): rings 724 valley
-  /// faces, grid + 4 passes 687, 80% of either within σ of the other.
+  /// passes the rest (they remove the grid's cell-scale kinks). How many passes meshes need and
+  /// how the two paths compare: README, "Speed, measured".
   int max_smoothing_passes = 32;
   int passes_after_grid = 4;
   bool smooth_positions = false;      ///< instead: smooth a copy of the mesh, recompute all on it
