@@ -31,6 +31,7 @@ struct ColorizeArgs {
   bool no_cache = false;
   std::string cache_dir;
   std::string weights = "global";
+  std::string cut_off = "floor";
 };
 
 std::string lower_extension(const std::string& path) {
@@ -64,6 +65,7 @@ int run_colorize(const ColorizeArgs& a) {
   ColorizerOptions opt;
   opt.method = a.basic ? Method::Basic : Method::Full;
   opt.weights.mode = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
+  if (a.cut_off == "unpenalized") opt.weights.cut_off_regions = CutOffRegions::UnpenalizedFallback;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
   CacheOptions cache;
@@ -215,6 +217,12 @@ Register reg{{"colorize",
                                "How similarities become weights: 'global' (default, measured best) or 'literal' "
                                "(Eq. 4 as printed)")
                     ->check(CLI::IsMember({"global", "literal"}));
+                sub.add_option("--cut-off-regions", a->cut_off,
+                               "Full method, where the penalized weights would cut a region off from the rest of "
+                               "its mesh component: 'floor' (default, measured best: every weight at least 1e-6 x "
+                               "the largest beside it) or 'unpenalized' (the region's edges to the outside take "
+                               "their weight without the valley penalty)")
+                    ->check(CLI::IsMember({"floor", "unpenalized"}));
                 sub.add_flag("--no-cache", a->no_cache,
                              "Neither read nor write the preprocessing cache (see `polychrome preprocess`)");
                 sub.add_option("--cache-dir", a->cache_dir, "Preprocessing cache folder (default: see preprocess --help)");

@@ -117,7 +117,8 @@ struct Colorizer::Impl {
       shat[e] = similarity[e] * (1.0 - options.penalty_strength * p);
     }
     full_weights = propagation_weights(topo, shat, options.weights,
-                                       options.scale_from_unpenalized ? similarity : std::vector<double>{}, geometric);
+                                       options.scale_from_unpenalized ? similarity : std::vector<double>{}, geometric,
+                                       similarity);
   }
 
   /// valleys = detected | feature triangles, then the field, the penalties and the weights.

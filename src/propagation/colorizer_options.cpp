@@ -70,6 +70,7 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.weights.global_scale > 0 && std::isfinite(o.weights.global_scale)))
     bad("weights.global_scale", "must be positive and finite");
   if (!(o.weights.min_weight >= 0 && o.weights.min_weight < 1)) bad("weights.min_weight", "must be in [0, 1)");
+  if (!(o.weights.island_cutoff > 0 && o.weights.island_cutoff < 1)) bad("weights.island_cutoff", "must be in (0, 1)");
   if (!(o.weights.sigma_floor >= 0 && std::isfinite(o.weights.sigma_floor)))
     bad("weights.sigma_floor", "must be >= 0 and finite");
   if (!(o.spin.bin_width_scale > 0 && std::isfinite(o.spin.bin_width_scale))) bad("spin.bin_width_scale", "must be positive and finite");

@@ -69,6 +69,32 @@ void floor_weights_locally(const Topology& topo, std::vector<double>& w, double 
   }
 }
 
+/// The width c of the global weights: scale × median(1 − s) of ref, else (most edges alike, s = 1)
+/// scale × the median of the positive 1 − s; 0 when every s = 1 (uniform weights).
+double global_width(const std::vector<double>& ref, double scale) {
+  std::vector<double> x(ref.size());
+  for (size_t e = 0; e < ref.size(); ++e) x[e] = std::max(0.0, 1.0 - ref[e]);
+  double m = median_of(x);
+  if (!(m > 0)) {
+    std::vector<double> pos;
+    for (double v : x)
+      if (v > 0) pos.push_back(v);
+    m = median_of(pos);
+  }
+  return m > 0 && scale > 0 ? scale * m : 0.0;
+}
+
+/// exp(−((1 − s)/c)^power) per edge; all 1 when c is 0.
+std::vector<double> unfloored_global_weights(const std::vector<double>& s, double c, double power) {
+  std::vector<double> w(s.size(), 1.0);
+  if (!(c > 0)) return w;
+  for (size_t e = 0; e < s.size(); ++e) {
+    const double t = std::max(0.0, 1.0 - s[e]) / c;
+    w[e] = std::exp(-(power == 2.0 ? t * t : std::pow(t, power)));
+  }
+  return w;
+}
+
 void check_similarity(const std::vector<double>& s, size_t expected, const char* what) {
   if (s.size() != expected)
     throw InputError(kWhere, what, std::to_string(s.size()) + " values for " + std::to_string(expected) + " edges");
@@ -113,38 +139,47 @@ std::vector<double> literal_weights(const Topology& topo, const std::vector<doub
 
 std::vector<double> global_weights(const std::vector<double>& s, const std::vector<double>& scale_s, double scale,
                                    double min_weight, double power) {
-  const std::vector<double>& ref = scale_s.empty() ? s : scale_s;
-  std::vector<double> x(ref.size());
-  for (size_t e = 0; e < ref.size(); ++e) x[e] = std::max(0.0, 1.0 - ref[e]);
-  double m = median_of(x);
-  if (!(m > 0)) {  // most edges alike (s = 1): take the scale from the edges that differ
-    std::vector<double> pos;
-    for (double v : x)
-      if (v > 0) pos.push_back(v);
-    m = median_of(pos);
-  }
-  std::vector<double> w(s.size(), 1.0);
-  if (!(m > 0) || !(scale > 0)) return w;  // every s = 1: uniform weights
-  const double c = scale * m;
-  for (size_t e = 0; e < s.size(); ++e) {
-    const double t = std::max(0.0, 1.0 - s[e]) / c;
-    w[e] = std::exp(-(power == 2.0 ? t * t : std::pow(t, power)));
-  }
+  std::vector<double> w = unfloored_global_weights(s, global_width(scale_s.empty() ? s : scale_s, scale), power);
   floor_weights(w, min_weight);
   return w;
 }
 
+std::vector<int> cut_off_regions(const Topology& topo, const std::vector<double>& w, double cutoff) {
+  const int nv = static_cast<int>(topo.ring_offset.size()) - 1;
+  std::vector<int> out(std::max(nv, 0), -1);
+  if (nv <= 0) return out;
+  const double median = numerics::median_magnitude(w);
+  const std::vector<double> scale = numerics::endpoint_scale(topo, w);
+  std::vector<double> held(w.size());
+  for (size_t e = 0; e < w.size(); ++e) held[e] = w[e] >= cutoff * std::max(scale[e], median) ? 1.0 : 0.0;
+  int nmesh = 0, nheld = 0;
+  const std::vector<int> mesh_comp = connected_components(topo, {}, &nmesh);
+  const std::vector<int> held_comp = connected_components(topo, held, &nheld);
+  std::vector<int> size(nheld, 0), largest(nmesh, -1);
+  for (int v = 0; v < nv; ++v) ++size[held_comp[v]];
+  for (int v = 0; v < nv; ++v) {  // components are numbered by their lowest vertex: ties go to the lowest
+    int& l = largest[mesh_comp[v]];
+    if (l < 0 || size[held_comp[v]] > size[l]) l = held_comp[v];
+  }
+  for (int v = 0; v < nv; ++v)
+    if (held_comp[v] != largest[mesh_comp[v]]) out[v] = held_comp[v];
+  return out;
+}
+
 PropagationWeights propagation_weights(const Topology& topo, const std::vector<double>& s,
                                        const WeightOptions& options, const std::vector<double>& scale_s,
-                                       const std::vector<double>& geometric) {
+                                       const std::vector<double>& geometric, const std::vector<double>& unpenalized) {
   const size_t ne = topo.edges.size();
   check_similarity(s, ne, "similarity");
   if (!scale_s.empty()) check_similarity(scale_s, ne, "scale similarity");
   if (!geometric.empty()) check_similarity(geometric, ne, "geometric weight");
+  if (!unpenalized.empty()) check_similarity(unpenalized, ne, "unpenalized similarity");
   if (!(options.geometric_power > 0 && std::isfinite(options.geometric_power)))
     throw InputError(kWhere, "geometric_power", "must be positive and finite");
   if (!(options.min_weight > 0 && options.min_weight < 1))
     throw InputError(kWhere, "min_weight", "must be in (0, 1): it keeps every edge of the mesh in the system");
+  if (!(options.island_cutoff > 0 && options.island_cutoff < 1))
+    throw InputError(kWhere, "island_cutoff", "must be in (0, 1)");
   PropagationWeights out;
   if (options.mode == WeightMode::Literal) {
     out.symmetric = false;
@@ -152,19 +187,30 @@ PropagationWeights propagation_weights(const Topology& topo, const std::vector<d
     return out;
   }
   out.symmetric = true;
-  out.edge = global_weights(s, scale_s, options.global_scale, options.min_weight, options.global_power);
+  const double c = global_width(scale_s.empty() ? s : scale_s, options.global_scale);
+  out.edge = unfloored_global_weights(s, c, options.global_power);
+  floor_weights(out.edge, options.min_weight);
+  // Normalize the geometric factor to median 1 and keep it positive, so the similarity term
+  // keeps its meaning and the graph stays connected.
+  std::vector<double> f(geometric.empty() ? 0 : ne, 1.0);
   if (!geometric.empty()) {
-    // Normalize the geometric factor to median 1 and keep it positive, so the similarity
-    // term keeps its meaning and the graph stays connected.
     std::vector<double> g = geometric;
     for (double& v : g) v = std::max(v, 0.0);
     double med = median_of(g);
     if (!(med > 0)) med = 1.0;
     for (size_t e = 0; e < ne; ++e) {
-      double f = std::max(g[e] / med, kMinGeometricFactor);
-      if (options.geometric_power != 1.0) f = std::pow(f, options.geometric_power);
-      out.edge[e] *= f;
+      f[e] = std::max(g[e] / med, kMinGeometricFactor);
+      if (options.geometric_power != 1.0) f[e] = std::pow(f[e], options.geometric_power);
+      out.edge[e] *= f[e];
     }
+  }
+  if (options.cut_off_regions == CutOffRegions::UnpenalizedFallback && !unpenalized.empty()) {
+    // The edges bounding a cut-off region (endpoints in different regions) take their weight
+    // without the penalty.
+    const std::vector<int> region = cut_off_regions(topo, out.edge, options.island_cutoff);
+    const std::vector<double> w0 = unfloored_global_weights(unpenalized, c, options.global_power);
+    for (size_t e = 0; e < ne; ++e)
+      if (region[topo.edges[e][0]] != region[topo.edges[e][1]]) out.edge[e] = w0[e] * (f.empty() ? 1.0 : f[e]);
   }
   floor_weights_locally(topo, out.edge, options.min_weight);
   return out;

@@ -37,14 +37,6 @@ struct Fixture {
   }
 };
 
-std::vector<int> read_ints(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<int> v;
-  int x;
-  while (in >> x) v.push_back(x);
-  return v;
-}
-
 }  // namespace
 
 TEST(Cli, HelpListsSubcommandsAndExitsZero) {
@@ -78,7 +70,7 @@ TEST(Cli, ColorizeWritesMeshLabelsAndReport) {
   ASSERT_EQ(o.num_faces(), f.m.num_faces());
   for (int v = 0; v < o.num_vertices(); ++v) EXPECT_EQ(o.positions[v].cast<float>(), f.m.positions[v].cast<float>());
   ASSERT_TRUE(o.colors.has_value());
-  auto faces = read_ints(fl), verts = read_ints(vl);
+  auto faces = test::read_ints(fl), verts = test::read_ints(vl);
   ASSERT_EQ(static_cast<int>(faces.size()), f.m.num_faces());
   ASSERT_EQ(static_cast<int>(verts.size()), f.m.num_vertices());
   // Left of the groove is red (label 0), right of it blue (label 1).
@@ -201,7 +193,7 @@ TEST(Cli, ComponentWithoutScribbleWarnsOnceAndKeepsLabelMinusOne) {
             0)
       << log;
   EXPECT_NE(log.find(std::to_string(n) + " vertices"), std::string::npos) << log;
-  auto labels = read_ints(vl);
+  auto labels = test::read_ints(vl);
   for (int v = n; v < 2 * n; ++v) EXPECT_EQ(labels[v], -1);
   Mesh o = read_mesh(out);
   for (int v = n; v < 2 * n; ++v) EXPECT_NEAR((*o.colors)[v].x(), 128 / 255.0, 1e-6);
@@ -222,7 +214,7 @@ TEST(Cli, RealMeshEndToEnd) {
   Mesh o = read_mesh(out);
   EXPECT_EQ(o.num_vertices(), m.num_vertices());
   EXPECT_EQ(o.face_vertices, m.face_vertices);
-  auto labels = read_ints(fl);
+  auto labels = test::read_ints(fl);
   ASSERT_EQ(static_cast<int>(labels.size()), m.num_faces());
   for (int l : labels) EXPECT_TRUE(l >= 0 && l < 3);
   // Constrained vertices keep their stroke colors exactly (within 8-bit rounding).

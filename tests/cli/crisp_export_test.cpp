@@ -78,14 +78,6 @@ struct CubeRun {
   }
 };
 
-std::vector<int> read_ints(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<int> v;
-  int x;
-  while (in >> x) v.push_back(x);
-  return v;
-}
-
 struct Read3mf {
   std::string unit, colors;
   int vertices = 0, triangles = 0;
@@ -129,7 +121,7 @@ TEST(CrispExport, PlyHasFaceColorsOfTheRegionsAndTheInputVerticesFirst) {
   Mesh in = read_mesh(run.mesh), m = read_mesh(out);
   ASSERT_GT(m.num_vertices(), in.num_vertices());
   for (int v = 0; v < in.num_vertices(); ++v) ASSERT_LT((m.positions[v] - in.positions[v]).norm(), 1e-6);
-  const std::vector<int> l = read_ints(labels);
+  const std::vector<int> l = test::read_ints(labels);
   ASSERT_EQ(l.size(), static_cast<size_t>(m.num_faces()));
   // The face colors in the file: parse the binary PLY's face records (uchar n, 3 int, 3 uchar).
   const std::string bytes = test::read_text(out);
@@ -197,7 +189,7 @@ TEST(CrispExport, ThreeMfReadsBackWithEveryTriangleOnItsLabelsExtruder) {
     EXPECT_EQ(r.unit, "millimeter");
     EXPECT_NEAR(r.extent, 20.0, 1e-4);
     EXPECT_EQ(r.colors, "#FF0000,#0000FF");
-    const std::vector<int> l = read_ints(labels);
+    const std::vector<int> l = test::read_ints(labels);
     ASSERT_EQ(r.rows.size(), l.size()) << mode;  // the cube's input faces are triangles
     std::set<int> states;
     for (size_t t = 0; t < l.size(); ++t) {

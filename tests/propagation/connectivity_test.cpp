@@ -150,6 +150,57 @@ TEST(Connectivity, RegionEnclosedByAClosedValleyWithoutAStroke) {
   EXPECT_LT(max_difference(r3, r), 1e-6);
 }
 
+TEST(Connectivity, RegionCutOffByAClosedValleyUnderBothCutOffOptions) {
+  // The square region is joined to the rest only through valley edges (ŝ = 0). Both options
+  // color it; the fallback gives its edges to the outside the unpenalized weight exp(−((1 −
+  // s)/c)^1.5), c = 3 × median(1 − ŝ), computed here from the defaults.
+  Plate p = plate(30);
+  auto inside = [](const Vec3& x) { return std::abs(x.x() - 0.5) < 0.2 && std::abs(x.y() - 0.5) < 0.2; };
+  const std::vector<double> s = p.similarity;
+  cut(p, inside, 1.0);
+  const std::vector<double>& shat = p.similarity;
+  std::vector<double> gap(shat.size());
+  for (size_t e = 0; e < shat.size(); ++e) gap[e] = 1.0 - shat[e];
+  std::nth_element(gap.begin(), gap.begin() + gap.size() / 2, gap.end());
+  const WeightOptions defaults;
+  const double c = defaults.global_scale * gap[gap.size() / 2];
+  const int nv = p.mesh.num_vertices();
+  const std::vector<int> cv = {p.vertex(0, 0), p.vertex(30, 30)}, cl = {0, 1};
+  for (CutOffRegions option : {CutOffRegions::Floor, CutOffRegions::UnpenalizedFallback}) {
+    SCOPED_TRACE(option == CutOffRegions::Floor ? "floor" : "unpenalized fallback");
+    WeightOptions o;
+    o.cut_off_regions = option;
+    const PropagationWeights w = propagation_weights(p.topo, shat, o, {}, p.geometric, s);
+    // The region is what the penalized weights cut off.
+    const std::vector<int> region = cut_off_regions(
+        p.topo, propagation_weights(p.topo, shat, WeightOptions{}, {}, p.geometric).edge, defaults.island_cutoff);
+    for (int v = 0; v < nv; ++v) {
+      ASSERT_EQ(region[v] >= 0, inside(p.pos(v))) << v;
+      if (region[v] >= 0) {
+        ASSERT_EQ(region[v], region[p.vertex(15, 15)]) << v;
+      }
+    }
+    for (size_t e = 0; e < p.topo.edges.size(); ++e) {
+      const bool a = inside(p.pos(p.topo.edges[e][0])), b = inside(p.pos(p.topo.edges[e][1]));
+      if (a == b) continue;
+      const double unpenalized = std::exp(-std::pow((1.0 - s[e]) / c, defaults.global_power));
+      if (option == CutOffRegions::UnpenalizedFallback) {
+        EXPECT_NEAR(w.edge[e], unpenalized, 1e-12 * unpenalized) << e;
+      } else {
+        EXPECT_LT(w.edge[e], 1e-5 * unpenalized) << e;  // the floor: the valley still separates
+      }
+    }
+    LabelPropagator prop(p.topo, nv, w);
+    const LabelProbabilities r = prop.solve(cv, cl, 2);
+    expect_valid(r, nv);
+    double lo = 1, hi = 0;
+    for (int v = 0; v < nv; ++v)
+      if (inside(p.pos(v))) lo = std::min(lo, r.p[2 * v]), hi = std::max(hi, r.p[2 * v]);
+    EXPECT_NEAR(0.5 * (lo + hi), 0.5, 0.1);  // strokes symmetric about the diagonal
+    EXPECT_LT(max_difference(r, from_scratch(p, w, cv, cl, 2)), 1e-6);
+  }
+}
+
 TEST(Connectivity, ValleyAcrossAThinNeck) {
   // Two lobes joined by a neck one cell wide; the valley crosses the neck at x = 0.5.
   Plate full = plate(40);

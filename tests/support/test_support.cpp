@@ -138,6 +138,14 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+std::vector<int> read_ints(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<int> v;
+  int x;
+  while (in >> x) v.push_back(x);
+  return v;
+}
+
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;

@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +31,8 @@ std::string temp_dir();
 /// Runs a shell command, returns its exit status; stdout+stderr go to *output when given.
 int run(const std::string& command, std::string* output = nullptr);
 std::string read_text(const std::string& path);
+/// The whitespace-separated integers of a text file (a label file: one per line).
+std::vector<int> read_ints(const std::string& path);
 void write_text(const std::string& path, const std::string& text);
 bool file_exists(const std::string& path);
 

@@ -20,6 +20,17 @@ enum class GeometricWeight {
   InverseLength,  ///< × 1 / |p_i − p_j|
 };
 
+/// What the full method does where its penalized weights (Eq. 8) would cut a region off from the
+/// rest of its mesh component. Either way every weight ends at least at the floor (min_weight).
+enum class CutOffRegions {
+  /// Only the floor: the region's edges to the outside keep their penalized weights, lifted to
+  /// min_weight × the local scale (measured better on the PSB dev and sweep sets: README, "Robustness").
+  Floor,
+  /// The edges bounding such a region take their unpenalized weight (the same formula and scale
+  /// with s of Eq. 2 in place of ŝ of Eq. 8, same geometric factor), then the floor.
+  UnpenalizedFallback,
+};
+
 struct WeightOptions {
   WeightMode mode = WeightMode::Global;
   double global_scale = 3.0;     ///< Global: c = global_scale × median(1 − s) (docs/algorithm.md)
@@ -34,6 +45,13 @@ struct WeightOptions {
   /// without a stroke inside takes the colors around it instead of being cut off. An absolute
   /// floor of 1e-12 (before) was zero in floating point beside weights near 1.
   double min_weight = 1e-6;
+  /// Global, full method: see CutOffRegions.
+  CutOffRegions cut_off_regions = CutOffRegions::Floor;
+  /// UnpenalizedFallback: an edge cuts when its penalized weight is below island_cutoff × the
+  /// local scale (the largest penalized weight at either endpoint, at least the median). The
+  /// regions such edges separate from the largest part of their mesh component are the cut-off
+  /// regions. In (0, 1).
+  double island_cutoff = 1e-3;
   double sigma_floor = 0.0;      ///< Literal: σ_i ← max(σ_i, sigma_floor); 0 = the paper
   /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan scores
   /// best on the PSB dev set (README, "Quality").
@@ -71,10 +89,22 @@ std::vector<double> global_weights(const std::vector<double>& similarity, const 
 /// The weights for `mode`: similarity is s (Eq. 2) or ŝ (Eq. 8), #E; geometric (#E, optional)
 /// multiplies symmetric weights after normalization to median 1 (pass {} for none); the result
 /// is floored at options.min_weight × max(the largest weight at either endpoint, the median).
-/// Symmetric results are all > 0.
-/// Throws InputError on size mismatch, similarities that are not finite, or min_weight outside (0, 1).
+/// `unpenalized` (#E, optional): the full method's s beside its ŝ; with
+/// options.cut_off_regions == UnpenalizedFallback the edges bounding the regions that
+/// cut_off_regions() finds take the weight of s instead of ŝ (same c, same geometric factor)
+/// before the floor. Symmetric results are all > 0.
+/// Throws InputError on size mismatch, similarities that are not finite, or min_weight or
+/// island_cutoff outside (0, 1).
 PropagationWeights propagation_weights(const Topology& topo, const std::vector<double>& similarity,
                                        const WeightOptions& options, const std::vector<double>& scale_similarity = {},
-                                       const std::vector<double>& geometric = {});
+                                       const std::vector<double>& geometric = {},
+                                       const std::vector<double>& unpenalized = {});
+
+/// The regions that the weights w (#E, ≥ 0) cut off: the components of the graph of edges with
+/// w_e ≥ cutoff × max(the largest w at either endpoint, the median w), except in each component
+/// of the mesh the one with the most vertices (on a tie, the one with the lowest vertex). Per
+/// vertex: the region's id (≥ 0; vertices of one region share it) in a cut-off region, else −1.
+/// The edges bounding a region are those whose endpoints have different values.
+std::vector<int> cut_off_regions(const Topology& topo, const std::vector<double>& w, double cutoff);
 
 }  // namespace polychrome
