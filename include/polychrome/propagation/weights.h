@@ -50,7 +50,10 @@ struct WeightOptions {
   /// UnpenalizedFallback: an edge cuts when its penalized weight is below island_cutoff × the
   /// local scale (the largest penalized weight at either endpoint, at least the median). The
   /// regions such edges separate from the largest part of their mesh component are the cut-off
-  /// regions. In (0, 1).
+  /// regions. In (0, 1). At 1e-3 a cutting edge carries under 0.1% of the largest weight in its
+  /// endpoints' rows, so what the region takes from outside is set by a few such edges; it is a
+  /// thousand times the floor, so the fallback acts before the floor would (1e-4 and 1e-2 were
+  /// measured too: README, "Robustness").
   double island_cutoff = 1e-3;
   double sigma_floor = 0.0;      ///< Literal: σ_i ← max(σ_i, sigma_floor); 0 = the paper
   /// The factor the Colorizer multiplies in (propagation_weights() takes its values). Cotan scores
