@@ -170,7 +170,10 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   opt.method = Method::Full;
   opt.solver.ordering = ordering;
   double t0 = now(), c0 = cpu_now();
-  auto session = std::make_unique<Colorizer>(mesh, opt);  // preprocessing; the system factorized at its end
+  // Preprocessing; the system factorized at its end. Above 2M faces no reference solve needs the
+  // mesh afterwards: the session takes it over (one copy of the mesh, as a program would hold).
+  const bool huge_row = r.faces > 2000000;
+  auto session = huge_row ? std::make_unique<Colorizer>(std::move(mesh), opt) : std::make_unique<Colorizer>(mesh, opt);
   Colorizer& c = *session;
   r.preprocess = now() - t0;
   r.preprocess_cpu = cpu_now() - c0;
@@ -185,10 +188,12 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring s10 = c.solve(c10);  // the first solve of the session: 10 strokes
   r.solve = now() - t0;
+  if (huge_row) s10 = {};  // no reference to compare with: one coloring held at a time, as a program
   c.rebase();  // while the user draws the next stroke: refactorize at these 10 (as the server does)
   t0 = now();
   Coloring s11 = c.solve(c11);  // one more stroke
   r.add = now() - t0;
+  if (huge_row) s11 = {};
   t0 = now();
   c.solve(c10);  // undo it (a cached result)
   r.undo = now() - t0;
@@ -196,8 +201,9 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
   r.remove = now() - t0;
+  if (huge_row) s10b = {};
   session.reset();  // the peak memory is that of one session
-  if (r.faces > 2000000) return r;  // a second preprocessing: too long at these sizes
+  if (huge_row) return r;  // a second preprocessing: too long at these sizes
   // From-scratch references: every solve a numeric factorization.
   opt.progress = {};
   opt.prefactor = false;

@@ -8,6 +8,8 @@ namespace polychrome {
 /// faults, which are slow on virtual machines (README, "Speed, measured"). This keeps freed
 /// blocks in the process for reuse; the peak memory does not grow.
 /// Call once at program start (the CLI, the server and the benchmark do); a no-op off glibc.
+/// Linking it also replaces the global operator new with one that marks blocks of 2 MiB and
+/// more for transparent huge pages before their first touch (src/core/allocator.cpp).
 void keep_freed_memory();
 
 }  // namespace polychrome

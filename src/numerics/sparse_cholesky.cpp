@@ -13,6 +13,11 @@ namespace {
 // Relaxed supernode amalgamation (see CholmodContext).
 constexpr size_t kRelaxColumns[3] = {16, 48, 128};
 constexpr double kRelaxZeros[3] = {0.9, 0.3, 0.1};
+/// A factor whose numeric values take at most this many bytes gets them at the analysis (in the
+/// caller's background thread, overlapping other work); a larger one at its first factorize(),
+/// so that two large factors analyzed side by side (the field's and the propagation system's)
+/// are not both resident before either is needed (README, "Speed, measured": 6.4M faces).
+constexpr size_t kReserveAtAnalysisBytes = size_t(768) << 20;
 
 }  // namespace
 
@@ -62,6 +67,13 @@ SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const s
   iperm_.resize(n);
   const int* perm = static_cast<const int*>(factor_->Perm);
   for (int k = 0; k < n; ++k) iperm_[perm[k]] = k;
+  numeric_bytes_ = factor_->xsize * sizeof(double);
+  if (numeric_bytes_ <= kReserveAtAnalysisBytes) reserve_numeric();
+}
+
+void SparseCholesky::reserve_numeric() {
+  if (factor_->xtype != CHOLMOD_PATTERN) return;
+  cholmod_common* cc = context_.get();
   // The numeric memory, allocated as a supernodal LLᵀ factor and touched now.
   cholmod_change_factor(CHOLMOD_REAL, /*to_ll*/ true, /*to_super*/ true, /*to_packed*/ true, /*to_monotonic*/ true,
                         factor_, cc);
@@ -96,6 +108,7 @@ void SparseCholesky::check(const char* what) const {
 
 void SparseCholesky::factorize(const char* system) {
   factorized_ = false;
+  reserve_numeric();
   cholmod_factorize(A_, factor_, context_.get());
   check("the Cholesky factorization");
   if (context_.get()->status == CHOLMOD_NOT_POSDEF)

@@ -46,10 +46,11 @@ class CholmodContext {
 class SparseCholesky {
  public:
   /// n×n upper triangle in CSC form: column j holds rows col_rows[col_start[j] .. col_start[j+1])
-  /// (sorted, all <= j, the diagonal included). The analysis runs here and the factor's numeric
-  /// memory is allocated and touched up front (transparent huge pages): every factorization then
-  /// reuses warm memory (on this VM a first touch during the factorization costs about as much
-  /// as the factorization). permutation: for Ordering::Given, checked by check_permutation().
+  /// (sorted, all <= j, the diagonal included). The analysis runs here and, up to 768 MiB, the
+  /// factor's numeric memory is allocated and touched up front (transparent huge pages): every
+  /// factorization then reuses warm memory (on this VM a first touch during the factorization
+  /// costs about as much as the factorization). A larger factor gets it the same way at its first
+  /// factorize(): two such factors analyzed at once are not both resident before they are used. permutation: for Ordering::Given, checked by check_permutation().
   /// where names the caller in error messages ("propagation/label_propagation").
   SparseCholesky(int n, const std::vector<int>& col_start, const std::vector<int>& col_rows, Ordering ordering,
                  const std::vector<int>& permutation, std::string where);
@@ -77,11 +78,15 @@ class SparseCholesky {
   const std::vector<int>& inverse_ordering() const { return iperm_; }
   /// The flops of one numeric factorization (from the analysis).
   double factorization_flops() const { return flops_; }
+  /// The bytes of the factor's numeric values (from the analysis), resident once factorized.
+  size_t numeric_bytes() const { return numeric_bytes_; }
   /// The supernodal LLᵀ factor after factorize() (for the supernodal kernels).
   const cholmod_factor* factor() const { return factor_; }
 
  private:
   void check(const char* what) const;
+  /// Allocates and touches the numeric values of the factor unless it has them.
+  void reserve_numeric();
   std::string where_;
   int n_ = 0;
   CholmodContext context_;
@@ -89,6 +94,7 @@ class SparseCholesky {
   cholmod_factor* factor_ = nullptr;
   std::vector<int> iperm_;
   double flops_ = 0;
+  size_t numeric_bytes_ = 0;
   bool factorized_ = false;
 };
 

@@ -36,6 +36,11 @@ namespace polychrome {
 namespace {
 
 constexpr const char* kWhere = "propagation/colorizer";
+/// Above this many vertices the field's solver (cotangent Laplacian, analysis and a factor as
+/// large as the propagation system's: ~2.5 GiB at 3.2M vertices) is dropped once the field is
+/// computed and rebuilt, with the propagation system's order, when feature lines change: the
+/// two factors are then never resident together (README, "Speed, measured").
+constexpr int kKeepFieldSolverVertices = 1000000;
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -133,6 +138,7 @@ struct Colorizer::Impl {
         progress("field", 0.3);
       }
       field = field_solver->solve(valleys).field;
+      if (mesh.num_vertices() > kKeepFieldSolverVertices) field_solver.reset();
       progress("field", 0.8);
       // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
       if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
@@ -310,10 +316,12 @@ struct Colorizer::Impl {
 
 Colorizer::Colorizer() : impl_(std::make_unique<Impl>()) {}
 
-Colorizer::Colorizer(const Mesh& mesh, const ColorizerOptions& options) : impl_(std::make_unique<Impl>()) {
+Colorizer::Colorizer(const Mesh& mesh, const ColorizerOptions& options) : Colorizer(Mesh(mesh), options) {}
+
+Colorizer::Colorizer(Mesh&& mesh, const ColorizerOptions& options) : impl_(std::make_unique<Impl>()) {
   check_options(options);
   Impl& s = *impl_;
-  s.mesh = mesh;
+  s.mesh = std::move(mesh);
   s.options = options;
   s.topo = build_topology(s.mesh);
   s.locator = std::make_unique<SurfaceLocator>(s.mesh);
@@ -374,6 +382,7 @@ Coloring Colorizer::solve(const Constraints& constraints) {
     auto it = s.label_ids.try_emplace(constraints.label_colors[k], static_cast<int>(s.label_ids.size())).first;
     ids[k] = it->second;
   }
+  s.last = {};  // the previous probabilities (#V × K doubles) freed before the new ones exist
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
   Coloring out = s.coloring(constraints, s.last);
   // Face labels snapped to the best border in the fuzzy band (label_refinement.h).

@@ -294,6 +294,7 @@ SurfaceLocator::SurfaceLocator(const Mesh& mesh) : impl_(new Impl) {
       }
     }
     impl_->build();
+    impl_->triangles = {};  // only the build reads them (the leaves keep their own copy)
   } catch (...) {
     delete impl_;
     throw;

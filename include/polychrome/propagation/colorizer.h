@@ -41,6 +41,8 @@ struct PreprocessTimings {
 class Colorizer {
  public:
   Colorizer(const Mesh& mesh, const ColorizerOptions& options = {});
+  /// The same, taking the mesh over instead of copying it (a 6.4M-face mesh is ~280 MB).
+  Colorizer(Mesh&& mesh, const ColorizerOptions& options = {});
   ~Colorizer();
   Colorizer(Colorizer&&) noexcept;
   Colorizer& operator=(Colorizer&&) noexcept;
