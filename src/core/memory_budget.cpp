@@ -41,8 +41,8 @@ size_t estimated_pipeline_bytes(size_t vertices, size_t triangles, int labels) {
   // 1,675 bytes per triangle at 0.4M faces and 1,719 at 1.6M (639 and 2,621 MiB), where both
   // Cholesky factors (field and propagation, ~400 bytes per triangle each) are kept for
   // updates; above 1M vertices the field's solver is dropped after its solve and only the
-  // propagation factor stays (src/propagation/colorizer.cpp): 1,010 bytes per triangle at 6.4M
-  // faces (6,167 MiB). The factors grow like n log n: 10% more per triangle from 6.4M to 25.6M.
+  // propagation factor stays (src/propagation/colorizer.cpp): 1,012 bytes per triangle at 6.4M
+  // faces (6,175 MiB). The factors grow like n log n: 10% more per triangle from 6.4M to 25.6M.
   // The label indicators add 8 bytes × labels per vertex in each of a few vectors. A 1.5× margin.
   const bool one_factor = vertices > 1000000;
   const double per_triangle = one_factor ? 1150.0 : 1750.0, per_vertex = 64.0 + 32.0 * labels;
