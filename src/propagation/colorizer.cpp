@@ -30,6 +30,7 @@
 #include "polychrome/field/penalties.h"
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_refinement.h"
+#include "polychrome/propagation/valley_gates.h"
 
 namespace polychrome {
 
@@ -68,6 +69,13 @@ struct Colorizer::Impl {
   Method active = Method::Basic;  // whose weights the propagator holds
   LabelProbabilities last;
   std::map<std::string, int> label_ids;  // a stable id per color, so incremental solves relate labels
+  // Valley gates (valley_gates.h): the zones of the current valley set, a propagator with the
+  // basic weights for the first solve, the components kept by the last solve, #E penalty factors.
+  ValleyZones zones;
+  bool zones_ready = false;
+  std::unique_ptr<LabelPropagator> first_propagator;
+  std::vector<char> kept_components;
+  std::vector<double> gate;  // empty: every penalty as Eq. 8
 
   void progress(const char* stage, double f) const {
     if (options.progress) options.progress(stage, f);
@@ -113,7 +121,8 @@ struct Colorizer::Impl {
   void compute_full_weights() {
     std::vector<double> shat(similarity.size());
     for (size_t e = 0; e < shat.size(); ++e) {
-      const double p = options.penalty_power == 1.0 ? penalty[e] : std::pow(penalty[e], options.penalty_power);
+      double p = options.penalty_power == 1.0 ? penalty[e] : std::pow(penalty[e], options.penalty_power);
+      if (!gate.empty()) p *= gate[e];
       shat[e] = similarity[e] * (1.0 - options.penalty_strength * p);
     }
     full_weights = propagation_weights(topo, shat, options.weights,
@@ -122,6 +131,9 @@ struct Colorizer::Impl {
 
   /// valleys = detected | feature triangles, then the field, the penalties and the weights.
   void compute_field_and_penalties() {
+    zones_ready = false;  // new valleys: new zones, and every penalty as Eq. 8 until the next solve
+    kept_components.clear();
+    gate.clear();
     valleys = detected_valleys;
     valleys.resize(mesh.num_triangles(), 0);
     for (int t : feature_triangles) valleys[t] = 1;
@@ -154,6 +166,51 @@ struct Colorizer::Impl {
     compute_field_and_penalties();
     timings.weights += timed(nullptr, [&] { compute_full_weights(); });
     full_ready = true;
+  }
+
+  /// Valley gates: a first solve with the basic weights decides which valley components keep
+  /// their penalties; the full weights change (and the propagator refactorizes) only when that
+  /// set changes, so strokes that move no border near a valley cost one extra solve.
+  void update_valley_gates(const Constraints& c, const std::vector<int>& ids) {
+    const ValleyGateOptions& g = options.valley_gates;
+    if (!g.enabled || options.method != Method::Full || !full_ready || options.weights.mode == WeightMode::Literal ||
+        c.vertices.empty())
+      return;
+    if (!zones_ready) {
+      zones = valley_zones(mesh, topo, valleys);
+      zones_ready = true;
+    }
+    if (zones.num_components == 0) return;
+    if (!first_propagator) {
+      PropagationOptions po = options.solver;
+      if (propagator && !propagator->ordering().empty()) {  // the same pattern: skip the ordering step
+        po.ordering = FillOrdering::Given;
+        po.permutation = propagator->ordering();
+      }
+      first_propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), basic_weights, po);
+    }
+    const LabelProbabilities first = first_propagator->solve(c.vertices, c.labels, ids);
+    const int nv = mesh.num_vertices(), K = first.num_labels;
+    std::vector<int> lead(nv, -1);
+    std::vector<double> margin(nv, 1.0);
+    for (int v = 0; v < nv; ++v) {
+      if (!first.colored[v]) continue;
+      const double* p = &first.p[size_t(v) * K];
+      double a = -1, b = 0;
+      for (int k = 0; k < K; ++k) {
+        if (p[k] > a) b = std::max(a, 0.0), a = p[k], lead[v] = k;
+        else b = std::max(b, p[k]);
+      }
+      margin[v] = a - b;
+    }
+    std::vector<char> kept = kept_valley_components(zones, lead, margin, g);
+    if (kept == kept_components) return;
+    const bool all_kept = std::all_of(kept.begin(), kept.end(), [](char k) { return k != 0; });
+    kept_components = std::move(kept);
+    if (all_kept && gate.empty()) return;  // Eq. 8 everywhere, as the weights already are
+    gate = valley_gate_factors(zones, kept_components, g);
+    compute_full_weights();
+    if (active == Method::Full && propagator) propagator->set_weights(full_weights);
   }
 
   const PropagationWeights& weights_for(Method m) const { return m == Method::Full ? full_weights : basic_weights; }
@@ -374,6 +431,7 @@ Coloring Colorizer::solve(const Constraints& constraints) {
     auto it = s.label_ids.try_emplace(constraints.label_colors[k], static_cast<int>(s.label_ids.size())).first;
     ids[k] = it->second;
   }
+  s.update_valley_gates(constraints, ids);
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
   Coloring out = s.coloring(constraints, s.last);
   // Face labels snapped to the best border in the fuzzy band (label_refinement.h).

@@ -78,6 +78,10 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.penalty_power > 0 && std::isfinite(o.penalty_power))) bad("penalty_power", "must be positive and finite");
   if (!(o.weights.global_power > 0 && std::isfinite(o.weights.global_power)))
     bad("weights.global_power", "must be positive and finite");
+  const ValleyGateOptions& g = o.valley_gates;
+  if (!(g.radius > 0 && std::isfinite(g.radius))) bad("valley_gates.radius", "must be positive and finite");
+  if (!(g.min_foreign >= 0 && g.min_foreign <= 1)) bad("valley_gates.min_foreign", "must be in [0, 1]");
+  if (!(g.relaxed >= 0 && g.relaxed <= 1)) bad("valley_gates.relaxed", "must be in [0, 1]");
 }
 
 }  // namespace polychrome

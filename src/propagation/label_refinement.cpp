@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <queue>
+#include <utility>
+#include <functional>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -149,6 +152,36 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
   const double unit = total_area > 0 && !dual.empty() ? (total_len / dual.size()) / (total_area / nf) : 0.0;
   std::vector<char> fuzzy(nf, 0);
   for (int f = 0; f < nf; ++f) fuzzy[f] = first_label[f] >= 0 && margin[f] < options.band;
+  if (options.reach > 0) {  // bound the band: faces within reach of the propagated border
+    std::vector<Vec3> centroid(nf, Vec3::Zero());
+    for (int f = 0; f < nf; ++f) {
+      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) centroid[f] += mesh.positions[mesh.face_vertices[q]];
+      centroid[f] /= std::max(1, mesh.face_size(f));
+    }
+    std::vector<std::vector<int>> adj(nf);
+    for (const Dual& x : dual) adj[x.f].push_back(x.g), adj[x.g].push_back(x.f);
+    std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (const Dual& x : dual)
+      if (face_labels[x.f] != face_labels[x.g]) {
+        const double h = 0.5 * (centroid[x.f] - centroid[x.g]).norm();
+        for (int f : {x.f, x.g})
+          if (h < dist[f]) dist[f] = h, queue.push({h, f});
+      }
+    const double reach = options.reach * std::sqrt(total_area);
+    while (!queue.empty()) {
+      const auto [d0, f] = queue.top();
+      queue.pop();
+      if (d0 > dist[f] || d0 > reach) continue;
+      for (int g : adj[f]) {
+        const double nd = d0 + (centroid[f] - centroid[g]).norm();
+        if (nd < dist[g]) dist[g] = nd, queue.push({nd, g});
+      }
+    }
+    for (int f = 0; f < nf; ++f)
+      if (dist[f] > reach) fuzzy[f] = 0;
+  }
   // One cut per label pair.
   std::map<std::pair<int, int>, std::vector<int>> pairs;
   for (int f = 0; f < nf; ++f)

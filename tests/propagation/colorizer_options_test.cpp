@@ -58,6 +58,8 @@ const std::vector<Change> kApplied = {
     {"penalty_power", [](ColorizerOptions& o) { o.penalty_power = 0.5; }},
     {"solver.max_incremental_rows", [](ColorizerOptions& o) { o.solver.max_incremental_rows = 10; }},
     {"prefactor", [](ColorizerOptions& o) { o.prefactor = false; }},
+    {"valley_gates.enabled", [](ColorizerOptions& o) { o.valley_gates.enabled = !o.valley_gates.enabled; }},
+    {"valley_gates.radius", [](ColorizerOptions& o) { o.valley_gates.radius = 0.3; }},
 };
 
 }  // namespace

@@ -1,10 +1,14 @@
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 #include <gtest/gtest.h>
 
 #include "polychrome/error.h"
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_refinement.h"
+#include "polychrome/propagation/colorizer.h"
 #include "test_support.h"
 
 using namespace polychrome;
@@ -96,11 +100,19 @@ TEST(LabelRefinement, BorderSnapsToTheConcaveCreaseInsideTheFuzzyBand) {
   o.enabled = true;
   o.band = 0.5;
   o.data = 0;
+  o.reach = 0;  // the margin alone bounds the band
   std::vector<int> after = refine_face_labels(m, t, lp, before, o);
   for (int f = 0; f < m.num_faces(); ++f) {
     EXPECT_EQ(before[f], face_x(m, f) > 5 ? 1 : 0) << f;
     EXPECT_EQ(after[f], face_x(m, f) > 6 ? 1 : 0) << f << " at x " << face_x(m, f);
   }
+  // Bounded to 0.1 × sqrt(20) ≈ 0.45 of the propagated border, the band does not reach the
+  // crease 1 away: the border stays.
+  o.reach = 0.1;
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
+  o.reach = 0.3;  // ≈ 1.34: it does
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), after);
+  o.reach = 0;
   // A strong data term keeps the propagation's border; disabled, nothing changes.
   o.data = 100;
   EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
@@ -125,4 +137,63 @@ TEST(LabelRefinement, SizeMismatchIsAnInputError) {
   RefinementOptions o;
   o.enabled = true;
   EXPECT_THROW(refine_face_labels(m, t, lp, std::vector<int>(3, 0), o), InputError);
+}
+
+namespace {
+
+/// Face labels of a sphere colored from two single-point strokes at antipodes, with the cut.
+std::vector<int> dot_strokes_on_a_sphere(const Mesh& m, double reach) {
+  ColorizerOptions o;
+  o.refinement.enabled = true;
+  o.refinement.reach = reach;
+  Colorizer c(m, o);
+  int far = 0;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (m.positions[v].dot(m.positions[0]) < m.positions[far].dot(m.positions[0])) far = v;
+  Scribbles s;
+  for (auto [hex, v] : {std::pair{"#ff0000", 0}, std::pair{"#0000ff", far}}) {
+    Stroke st;
+    st.color = hex;
+    st.rgb = hex[1] == 'f' ? Vec3(1, 0, 0) : Vec3(0, 0, 1);
+    ScribblePoint p;
+    p.vertex = v;
+    st.points.push_back(p);
+    s.strokes.push_back(st);
+  }
+  return c.colorize(s).face_labels;
+}
+
+}  // namespace
+
+TEST(LabelRefinement, DotStrokesOnASphereKeepTheirHalves) {
+  // One point of each color at antipodes of a sphere: the propagation splits it at the great
+  // circle halfway. Margins are small almost everywhere, so the margin alone puts most of the
+  // sphere in the band; the bounded band lets the cut move the border by at most its reach.
+  const Mesh m = test::icosphere(4);
+  const Vec3 a = m.positions[0].normalized();
+  auto side_of = [&](int f) {
+    Vec3 c = Vec3::Zero();
+    for (int q = m.face_offsets[f]; q < m.face_offsets[f + 1]; ++q) c += m.positions[m.face_vertices[q]];
+    return c.normalized().dot(a);
+  };
+  auto smaller_share = [&](const std::vector<int>& labels) {
+    int red = 0;
+    for (int l : labels) red += l == 0;
+    return double(std::min(red, int(labels.size()) - red)) / labels.size();
+  };
+  const std::vector<int> bounded = dot_strokes_on_a_sphere(m, RefinementOptions{}.reach);
+  const std::vector<int> unbounded = dot_strokes_on_a_sphere(m, 0);
+  std::printf("smaller label's share of the faces: bounded %.3f, unbounded %.3f\n", smaller_share(bounded),
+              smaller_share(unbounded));
+  EXPECT_LT(smaller_share(unbounded), 0.4) << "the unbounded cut should shrink a label (else the test has no teeth)";
+  // The bound: no face farther than reach × sqrt(4π) (plus a face) from the great circle halfway
+  // (the propagated border) changes side.
+  const double reach = RefinementOptions{}.reach * std::sqrt(4 * M_PI) + 0.1;
+  int far = 0;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (std::abs(std::asin(std::clamp(side_of(f), -1.0, 1.0))) > reach) {
+      EXPECT_EQ(bounded[f], side_of(f) > 0 ? 0 : 1) << f;
+      ++far;
+    }
+  EXPECT_GT(far, m.num_faces() / 2);
 }

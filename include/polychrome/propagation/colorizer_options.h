@@ -11,6 +11,7 @@
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_propagation.h"
 #include "polychrome/propagation/label_refinement.h"
+#include "polychrome/propagation/valley_gates.h"
 #include "polychrome/propagation/weights.h"
 
 namespace polychrome {
@@ -37,6 +38,9 @@ struct ColorizerOptions {
   ConcavityOptions concavity;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;
+  /// Full: valleys keep their penalties only where a first solve without penalties puts a
+  /// border near them (valley_gates.h).
+  ValleyGateOptions valley_gates;
   PropagationOptions solver;        ///< the linear system of Sec. 3.2
   /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
   /// the first solve is then an update instead of a factorization.
@@ -48,7 +52,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, refinement, solver, prefactor, progress.
+/// penalty_power, concavity, refinement, valley_gates, solver, prefactor, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").

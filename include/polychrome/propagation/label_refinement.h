@@ -35,6 +35,11 @@ struct RefinementOptions {
   /// Each fuzzy face also pays data · |P_a − P_b| · (its area / the mean face area) mean cut costs
   /// for taking the label it leans away from (0: the cut alone decides, as in Katz & Tal).
   double data = 0.2;
+  /// The band is also bounded in distance: only faces within reach × sqrt(the mesh's area) of
+  /// the propagated border (along the faces' centroids) are fuzzy, so a cut moves a border at
+  /// most that far (with dot-sized strokes the margin alone marks most of the mesh fuzzy and an
+  /// unbounded cut shrank a label to its stroke). 0: no bound (the margin alone).
+  double reach = 0.05;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
