@@ -29,6 +29,7 @@ struct ColorizeArgs {
   bool crisp = false;
   double scale_to = 0;
   bool no_cache = false;
+  bool no_refinement = false;
   std::string cache_dir;
   std::string weights = "global";
 };
@@ -64,6 +65,7 @@ int run_colorize(const ColorizeArgs& a) {
   ColorizerOptions opt;
   opt.method = a.basic ? Method::Basic : Method::Full;
   opt.weights.mode = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
+  if (a.no_refinement) opt.refinement.enabled = false;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
   CacheOptions cache;
@@ -215,6 +217,9 @@ Register reg{{"colorize",
                                "How similarities become weights: 'global' (default, measured best) or 'literal' "
                                "(Eq. 4 as printed)")
                     ->check(CLI::IsMember({"global", "literal"}));
+                sub.add_flag("--no-refinement", a->no_refinement,
+                             "Face labels as propagated, without snapping them to the best nearby border inside "
+                             "the fuzzy band (\"fuzzy, then cut\"; on by default)");
                 sub.add_flag("--no-cache", a->no_cache,
                              "Neither read nor write the preprocessing cache (see `polychrome preprocess`)");
                 sub.add_option("--cache-dir", a->cache_dir, "Preprocessing cache folder (default: see preprocess --help)");

@@ -14,14 +14,14 @@
 
 namespace polychrome {
 
-/// Enabled, on the PSB sets (full method): dev 0.9210 → 0.9257, sweep 0.9006 → 0.9044 (basic, dev
-/// 0.906 → 0.916). Off by default: with dot-sized strokes (two points on a sphere) the fuzzy band
-/// covers most of the mesh and the cut shrinks one label to a small circle around its stroke
-/// (the minimum cut's shrinking bias); the band needs a bound before this can be the default.
+/// On by default since its band is bounded (reach): full method, PSB dev 0.9214 → 0.9236, sweep
+/// 0.9007 → 0.9033 (reach 0.1: 0.9239 / 0.9039; unbounded: dev 0.9257, sweep 0.9044, but with
+/// dot-sized strokes, two points on a sphere, the margin marks most of the mesh fuzzy and the cut
+/// shrank one label to a small circle around its stroke, the minimum cut's shrinking bias).
 /// Without the data term (data = 0, the pure cut) dev fell to 0.9141: whole table legs and
 /// fingers flipped where the band was wide and a thin place was cheaper to cut.
 struct RefinementOptions {
-  bool enabled = false;
+  bool enabled = true;
   /// A face is fuzzy where the mean propagated values of its two leading labels differ by less
   /// than this (they sum to at most 1, so 0.5 = 0.25 against 0.75; 0.3 measured worse).
   double band = 0.5;
