@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <random>
@@ -33,6 +34,7 @@
 #include <fmt/core.h>
 
 #include "polychrome/allocator.h"
+#include "polychrome/field/feature_line_field.h"
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/propagation/colorizer.h"
 #include "polychrome/scribbles.h"
@@ -74,7 +76,8 @@ Mesh subdivide(const Mesh& m) {
 
 /// Ten strokes: shortest vertex paths of ~2% of the bounding-box diagonal from random seeds,
 /// with four colors; plus one extra stroke for the incremental add/remove.
-Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned seed) {
+/// max_points > 0: every stroke has exactly that many vertices (walking on past the length).
+Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned seed, int max_points = 0) {
   std::mt19937 rng(seed);
   const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"};
   Scribbles s;
@@ -85,7 +88,14 @@ Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned 
     int v = std::uniform_int_distribution<int>(0, m.num_vertices() - 1)(rng);
     Vec3 dir = Vec3::Random().normalized();
     double walked = 0;
-    for (int step = 0; step < 10000 && walked < length; ++step) {
+    std::vector<char> on_stroke;
+    if (max_points > 0) on_stroke.assign(m.num_vertices(), 0);
+    for (int step = 0; step < 10000 && (max_points > 0 ? int(st.points.size()) < max_points : walked < length);
+         ++step) {
+      if (max_points > 0) {
+        if (on_stroke[v]) break;  // walked into itself
+        on_stroke[v] = 1;
+      }
       ScribblePoint p;
       p.kind = ScribblePoint::Kind::Vertex;
       p.vertex = v;
@@ -135,6 +145,16 @@ struct Row {
   double stage_rss[kStages] = {};  // the resident set at the start and end of each stage (the larger), MiB
   double mesh_rss = 0;              // after reading and subdividing the mesh
   double preprocess = 0, preprocess_cpu = 0, solve = 0, refactor = -1, add = 0, undo = 0, remove = 0, err = -1, peak_mib = 0;
+  // A hand-drawn feature line: set_feature_triangles (field update, penalties, weights), the
+  // largest difference of its field from a global re-solve, the next solve.
+  double line = 0, line_field_err = -1, line_solve = 0;
+  // The preprocessing cache: file size, load time, the first solve after a cached start.
+  double cache_mib = 0, load = 0, cached_solve = 0;
+  // 10 strokes of 60 vertices as a first solve: the first answer, the exact result (rebase + the
+  // same solve), the first answer's distance to the exact colors (1/255 of the max err).
+  double solve60 = 0, exact60 = 0, approx_err = -1;
+  int points60 = 0;
+  bool approx60 = false;
 };
 
 static_assert(std::is_trivially_copyable_v<Row>);
@@ -151,7 +171,6 @@ std::string paper_ratio(int faces, double ours, bool pre) {
 }
 
 Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering) {
-  (void)name;
   Row r;
   Mesh mesh = read_mesh(path);
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
@@ -175,6 +194,14 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   r.preprocess = now() - t0;
   r.preprocess_cpu = cpu_now() - c0;
   r.t = c.timings();
+  // The preprocessing cache's file, as `polychrome preprocess` writes it (before any solve: with
+  // the factorization done at the end of preprocessing).
+  const fs::path cache_file = fs::temp_directory_path() / fmt::format("polychrome-bench-{}.bin", getpid());
+  {
+    std::ofstream out(cache_file, std::ios::binary);
+    c.save_preprocessed(out);
+  }
+  r.cache_mib = fs::file_size(cache_file) / 1048576.0;
   Scribbles all = make_strokes(c.mesh(), c.topology(), 11, 7);
   Scribbles ten = all, other = all;
   ten.strokes.pop_back();
@@ -182,6 +209,15 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   Constraints c10 = scribble_constraints(c.mesh(), c.topology(), c.locator(), ten);
   Constraints c11 = scribble_constraints(c.mesh(), c.topology(), c.locator(), all);
   Constraints c10b = scribble_constraints(c.mesh(), c.topology(), c.locator(), other);
+  Constraints c60 = scribble_constraints(c.mesh(), c.topology(), c.locator(), make_strokes(c.mesh(), c.topology(), 10, 11, 60));
+  r.points60 = static_cast<int>(c60.vertices.size());
+  // A hand-drawn feature line: a walk of 5% of the diagonal, as triangles.
+  Scribbles line;
+  {
+    Scribbles walk = make_strokes(c.mesh(), c.topology(), 1, 5);
+    line.feature_lines.push_back({walk.strokes[0].points});
+  }
+  const std::vector<int> line_triangles = feature_line_triangles(c.mesh(), c.topology(), c.locator(), line);
   t0 = now();
   Coloring s10 = c.solve(c10);  // the first solve of the session: 10 strokes
   r.solve = now() - t0;
@@ -196,7 +232,51 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
   r.remove = now() - t0;
+  // POLYCHROME_BENCH_PROFILE=N: N more add/remove rounds (for perf record; not in the table).
+  if (const char* rep = std::getenv("POLYCHROME_BENCH_PROFILE"))
+    for (int i = 0, n = std::atoi(rep); i < n; ++i) {
+      c.solve(c11), c.solve(c10b);
+      c.solve(c10), c.rebase();
+    }
+  // The feature line: the field updated locally, against a global solve of the same valleys.
+  t0 = now();
+  c.set_feature_triangles(line_triangles);
+  r.line = now() - t0;
+  {
+    const FeatureLineField global = feature_line_field(c.mesh(), c.topology(), c.valley_triangles(), opt.field);
+    r.line_field_err = 0;
+    for (size_t v = 0; v < global.field.size(); ++v)
+      r.line_field_err = std::max(r.line_field_err, (global.field[v] - c.field()[v]).cwiseAbs().maxCoeff());
+  }
+  t0 = now();
+  Coloring sline = c.solve(c10);
+  r.line_solve = now() - t0;
   session.reset();  // the peak memory is that of one session
+  // A cached start: the state loaded from the file, then the first solve.
+  Coloring cached10, first60, exact60;
+  {
+    t0 = now();
+    std::ifstream in(cache_file, std::ios::binary);
+    Colorizer b = Colorizer::load_preprocessed(mesh, in, opt);
+    r.load = now() - t0;
+    t0 = now();
+    cached10 = b.solve(c10);
+    r.cached_solve = now() - t0;
+  }
+  {
+    std::ifstream in(cache_file, std::ios::binary);
+    Colorizer b = Colorizer::load_preprocessed(mesh, in, opt);
+    t0 = now();
+    first60 = b.solve(c60);  // 10 strokes of 60 vertices at once
+    r.solve60 = now() - t0;
+    r.approx60 = first60.approximate;
+    t0 = now();
+    b.rebase();  // the server's idle thread
+    exact60 = b.solve(c60);
+    r.exact60 = first60.approximate ? now() - t0 + r.solve60 : r.solve60;
+    if (exact60.approximate) std::fprintf(stderr, "%s: the exact 10x60 result did not follow\n", name.c_str());
+  }
+  fs::remove(cache_file);
   if (r.faces > 2000000) return r;  // a second preprocessing: too long at these sizes
   // From-scratch references: every solve a numeric factorization.
   opt.progress = {};
@@ -206,7 +286,13 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring f10 = ref.solve(c10);
   r.refactor = now() - t0;
-  r.err = std::max({max_color_diff(s10, f10), max_color_diff(s11, ref.solve(c11)), max_color_diff(s10b, ref.solve(c10b))});
+  r.err = std::max({max_color_diff(s10, f10), max_color_diff(s11, ref.solve(c11)), max_color_diff(s10b, ref.solve(c10b)),
+                    max_color_diff(cached10, f10)});
+  const Coloring f60 = ref.solve(c60);
+  r.err = std::max(r.err, max_color_diff(exact60, f60));
+  r.approx_err = max_color_diff(first60, f60);
+  ref.set_feature_triangles(line_triangles);  // the global field (incremental = false)
+  r.err = std::max(r.err, max_color_diff(sline, ref.solve(c10)));
   return r;
 }
 
@@ -253,12 +339,15 @@ int main(int argc, char** argv) {
       {"cheburashka-x16", "cheburashka.obj", 2, 212992}, {"igea", "igea.ply", 0, 268000},
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
       {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
+              "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
               "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
-              "solve", "refac", "add", "undo", "rm", "max err", "peak", "paper", "paper", "paper");
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
-              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "(1/255)", "MiB", "prep",
-              "solve", "add");
+              "solve", "refac", "add", "undo", "rm", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
+              "csolve", "max err", "peak", "paper", "paper", "paper");
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
+              "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "s", "s", "(1/255)",
+              "ms", "", "s", "MiB", "s", "s", "(1/255)", "MiB", "prep", "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
     if (k.huge && !huge) continue;
@@ -293,13 +382,16 @@ int main(int argc, char** argv) {
     r.peak_mib = ru.ru_maxrss / 1024.0;
     const std::string refac = r.refactor < 0 ? "-" : fmt::format("{:.3f}", r.refactor);
     const std::string err = r.err < 0 ? "-" : fmt::format("{:.2f}", 255 * r.err);
+    const std::string approx_err = r.approx_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.approx_err);
+    const std::string field_err = r.line_field_err < 0 ? "-" : fmt::format("{:.0e}", r.line_field_err);
     std::printf(
-        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f | %7s | "
-        "%8.0f | %5s %5s %5s\n",
+        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f | "
+        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %7s | %8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
         r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
-        1000 * r.undo, 1000 * r.remove, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        1000 * r.undo, 1000 * r.remove, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
+        r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     if (r.faces > 2000000)
       std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
@@ -314,7 +406,11 @@ int main(int argc, char** argv) {
       "preprocessing, column factor); refac: the same solve with a new numeric factorization; add: one more stroke;\n"
       "undo: remove it again (a cached result); rm: remove another stroke (add and rm follow a rebase() at the\n"
       "10 strokes, done in idle time as the server does); max err: largest color difference of solve, add and rm\n"
-      "from from-scratch solves. paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
+      "from from-scratch solves (also those of 10x60, lsolve and csolve). 10x60: the first solve of a session with 10\n"
+      "strokes of 60 vertices (beyond an update: an approximate answer, ~err from the exact colors), exact: when its exact\n"
+      "result is there (rebase, as the server's idle thread does). line: a hand-drawn feature line (field updated from\n"
+      "its factorization, penalties, weights), fielderr: its field's largest difference from a global re-solve, lsolve:\n"
+      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
       "time / ours (its online time against our solve and add).\n");
   return 0;
 }

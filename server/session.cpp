@@ -196,7 +196,9 @@ struct Session::Impl {
       solve_error.clear();
       // An update that has grown slow (its cost rises with the strokes changed since the last
       // factorization) asks for a refactorization at the current strokes in idle time.
-      if (!s.strokes.empty() && c.last_probabilities().incremental && solve_seconds >= kRebaseAfterSeconds) {
+      // An approximate first answer (a change too large for an update) asks for its exact result.
+      if (!s.strokes.empty() && c.last_probabilities().incremental &&
+          (solve_seconds >= kRebaseAfterSeconds || c.last_probabilities().approximate)) {
         rebase_wanted = true;
         rebase_cv.notify_all();
       }
@@ -309,6 +311,13 @@ void Session::start() {
       im.rebase_wanted = false;
       try {
         if (im.colorizer) im.colorizer->rebase();
+        // The last colors were an approximate answer: show the exact ones (rebase() cached them)
+        // as a new version, which open pages pick up by polling.
+        if (im.colorizer && im.colored && im.state == SessionState::Ready &&
+            im.colorizer->last_probabilities().approximate && !im.colorizer->exact_pending()) {
+          im.solve(mesh_, im.scribbles);
+          ++im.version;
+        }
       } catch (const std::exception& e) {  // the next solve refactorizes instead
         std::cerr << "polychrome serve: refactorization failed: " << e.what() << "\n";
       }

@@ -9,12 +9,14 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 
 #include "../geometry/checks.h"
 #include "../numerics/edge_scale.h"
 #include "../numerics/sparse_cholesky.h"
+#include "../numerics/supernodal.h"
 #include "polychrome/error.h"
 #include "polychrome/geometry/cotan_laplacian.h"
 
@@ -31,6 +33,10 @@ constexpr double kNegligibleWeight = 1e-8;
 /// (q on the marked edge's line), and a vertex's summed direction when below kMinDirection.
 constexpr double kCollinear = 1e-12;
 constexpr double kMinDirection = 1e-12;
+/// An update from the base factorization takes at most this many newly fixed vertices (a hand-
+/// drawn line at 400K faces: ~100-300) and a forward solve of at most this many doubles.
+constexpr int kMaxUpdateRows = 1500;
+constexpr size_t kMaxUpdateValues = size_t(16) << 20;
 
 }  // namespace
 
@@ -42,6 +48,116 @@ struct FeatureLineFieldSolver::Impl {
   Eigen::SparseMatrix<double> L;           // full Laplacian, its pattern reused for every system
   std::unique_ptr<numerics::SparseCholesky> system;  // the upper triangle of L's pattern, analyzed
   std::vector<int> source;                 // per entry of the system: its index in L's storage
+  // The base: the constraints the factor holds (the last global solve) and their values.
+  bool has_base = false;
+  std::vector<char> base_constrained;
+  Eigen::MatrixXd base_values;  // #V × 3, the fixed values (0 elsewhere)
+  numerics::Supernodes supernodes;
+
+  /// B = −L_fc X_c on free rows, X_c on constrained ones (X: values on `constrained`, the rest
+  /// ignored).
+  Eigen::MatrixXd rhs(const std::vector<char>& constrained, const Eigen::MatrixXd& X) const {
+    const int nv = static_cast<int>(constrained.size());
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nv, 3);
+    const int* outer = L.outerIndexPtr();
+    const int* inner = L.innerIndexPtr();
+    const double* val = L.valuePtr();
+    for (int j = 0; j < nv; ++j) {
+      if (!constrained[j]) continue;
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
+        const int i = inner[k];
+        if (i != j && !constrained[i]) B.row(i) -= val[k] * X.row(j);
+      }
+    }
+    for (int v = 0; v < nv; ++v)
+      if (constrained[v]) B.row(v) = X.row(v);
+    return B;
+  }
+
+  /// A = L with constrained rows/columns replaced by the identity, factorized (the new base), F = A⁻¹ B.
+  Eigen::MatrixXd global(const std::vector<char>& constrained, const Eigen::MatrixXd& X) {
+    const int nv = static_cast<int>(constrained.size());
+    has_base = false;
+    const Eigen::MatrixXd B = rhs(constrained, X);
+    {
+      Eigen::SparseMatrix<double> A = L;  // explicit zeros keep the pattern
+      const int* outer = A.outerIndexPtr();
+      const int* inner = A.innerIndexPtr();
+      double* val = A.valuePtr();
+      for (int j = 0; j < nv; ++j)
+        for (int k = outer[j]; k < outer[j + 1]; ++k) {
+          const int i = inner[k];
+          if (i == j) {
+            if (constrained[j]) val[k] = 1.0;
+          } else if (constrained[i] || constrained[j]) {
+            val[k] = 0.0;
+          }
+        }
+      double* Ax = system->values();
+      for (size_t p = 0; p < source.size(); ++p) Ax[p] = val[source[p]];
+    }
+    system->factorize("the Laplace system of the feature-line field");
+    supernodes.build(system->factor());
+    Eigen::MatrixXd F(nv, 3);
+    system->solve(B.data(), 3, F.data());
+    base_constrained = constrained;
+    base_values = X;
+    for (int v = 0; v < nv; ++v)
+      if (!constrained[v]) base_values.row(v).setZero();
+    has_base = true;
+    return F;
+  }
+
+  /// F from the base factorization when the new constraints add vertices to the base's (S) and
+  /// change values on it, but release none: with x̃ = A0⁻¹ B0 (the base's constraint set, new
+  /// values) the rows of S are Laplacian rows in A0, and F = x̃ + A0⁻¹ E_S λ with the |S|² system
+  /// (A0⁻¹)_SS λ = X_S − x̃_S (its matrix Zᵀ Z, Z = L⁻¹ P E_S on the elimination-tree paths of S)
+  /// is exact: every other free row keeps its Laplacian row, S takes its values. False (nothing
+  /// done) without a base, when a constraint is released or S is too large.
+  bool update(const std::vector<char>& constrained, const Eigen::MatrixXd& X, Eigen::MatrixXd* F) {
+    if (!has_base) return false;
+    const int nv = static_cast<int>(constrained.size());
+    std::vector<int> S;
+    for (int v = 0; v < nv; ++v) {
+      if (base_constrained[v] && !constrained[v]) return false;
+      if (constrained[v] && !base_constrained[v]) S.push_back(v);
+    }
+    if (static_cast<int>(S.size()) > kMaxUpdateRows) return false;
+    const std::vector<int>& iperm = system->inverse_ordering();
+    Eigen::MatrixXd X0 = X;  // the new values on the base's constraints only
+    for (int v : S) X0.row(v).setZero();
+    const Eigen::MatrixXd B0 = rhs(base_constrained, X0);
+    Eigen::MatrixXd Xt(nv, 3);
+    system->solve(B0.data(), 3, Xt.data());
+    if (S.empty()) {
+      *F = std::move(Xt);
+      return true;
+    }
+    std::vector<std::vector<std::pair<int, double>>> cols;
+    cols.reserve(S.size());
+    for (int v : S) cols.push_back({{iperm[v], 1.0}});
+    numerics::PathSolve ps;
+    if (!ps.run(supernodes, cols, kMaxUpdateValues, 1e300)) return false;
+    std::vector<int> rows;
+    Eigen::MatrixXd Z;
+    ps.gather(supernodes, &rows, &Z);
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(Z.cols(), Z.cols());
+    G.selfadjointView<Eigen::Upper>().rankUpdate(Z.transpose());
+    const int m = static_cast<int>(S.size());
+    Eigen::MatrixXd r(m, 3);
+    for (int i = 0; i < m; ++i) r.row(i) = X.row(S[i]) - Xt.row(S[i]);
+    const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt(G);
+    if (ldlt.info() != Eigen::Success) return false;
+    const Eigen::MatrixXd lambda = ldlt.solve(r);
+    if (!lambda.allFinite()) return false;
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nv, 3), D(nv, 3);
+    for (int i = 0; i < m; ++i) E.row(S[i]) = lambda.row(i);
+    system->solve(E.data(), 3, D.data());
+    *F = Xt + D;
+    for (int v = 0; v < nv; ++v)  // the constrained rows exactly
+      if (constrained[v]) F->row(v) = X.row(v);
+    return true;
+  }
 };
 
 FeatureLineFieldSolver::FeatureLineFieldSolver(const Mesh& mesh, const Topology& topo, const FieldOptions& o,
@@ -82,7 +198,7 @@ FeatureLineFieldSolver::~FeatureLineFieldSolver() = default;
 FeatureLineFieldSolver::FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept = default;
 FeatureLineFieldSolver& FeatureLineFieldSolver::operator=(FeatureLineFieldSolver&&) noexcept = default;
 
-FeatureLineField FeatureLineFieldSolver::solve(const std::vector<char>& valley) {
+FeatureLineField FeatureLineFieldSolver::solve(const std::vector<char>& valley, bool allow_update) {
   const Mesh& mesh = *impl_->mesh;
   const Topology& topo = *impl_->topo;
   const int nv = mesh.num_vertices(), nt = mesh.num_triangles();
@@ -150,34 +266,10 @@ FeatureLineField FeatureLineFieldSolver::solve(const std::vector<char>& valley) 
   for (int v = 0; v < nv; ++v)
     if (!comp_has_fixed[comp[v]]) constrained[v] = 1;
 
-  // A = L with constrained rows/columns replaced by the identity; B = −L_fc X_c, or X_c.
-  Eigen::SparseMatrix<double> A = impl_->L;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nv, 3);
-  {
-    const int* outer = A.outerIndexPtr();
-    const int* inner = A.innerIndexPtr();
-    double* val = A.valuePtr();
-    for (int j = 0; j < nv; ++j) {
-      for (int k = outer[j]; k < outer[j + 1]; ++k) {
-        const int i = inner[k];
-        if (i == j) {
-          if (constrained[j]) val[k] = 1.0;
-          continue;
-        }
-        if (constrained[j] && !constrained[i]) B.row(i) -= val[k] * X.row(j);
-        if (constrained[i] || constrained[j]) val[k] = 0.0;  // explicit zeros keep the pattern
-      }
-    }
-    for (int v = 0; v < nv; ++v)
-      if (constrained[v]) B.row(v) = X.row(v);
-  }
   Impl& s = *impl_;
-  double* Ax = s.system->values();
-  const double* val = A.valuePtr();
-  for (size_t p = 0; p < s.source.size(); ++p) Ax[p] = val[s.source[p]];
-  s.system->factorize("the Laplace system of the feature-line field");
-  Eigen::MatrixXd F(nv, 3);
-  s.system->solve(B.data(), 3, F.data());
+  Eigen::MatrixXd F;
+  out.updated = allow_update && s.update(constrained, X, &F);
+  if (!out.updated) F = s.global(constrained, X);
   if (!F.allFinite()) throw SolverError(std::string(kWhere) + ": the Laplace solve gave non-finite values");
 
   const double min_norm = impl_->options.min_norm;

@@ -106,6 +106,15 @@ void SparseCholesky::factorize(const char* system) {
   factorized_ = true;
 }
 
+bool SparseCholesky::set_factor_values(const double* x, size_t count, size_t nsuper) {
+  if (!factor_->x || count != factor_->xsize || nsuper != factor_->nsuper || !factor_->is_super || !factor_->is_ll)
+    return false;
+  std::memcpy(factor_->x, x, count * sizeof(double));
+  factor_->minor = factor_->n;
+  factorized_ = true;
+  return true;
+}
+
 void SparseCholesky::solve(const double* B, int k, double* X) {
   cholmod_common* cc = context_.get();
   cholmod_dense* Bd = cholmod_allocate_dense(n_, k, n_, CHOLMOD_REAL, cc);

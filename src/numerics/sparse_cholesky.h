@@ -69,6 +69,13 @@ class SparseCholesky {
   /// `system` names the matrix in the message ("the propagation matrix").
   void factorize(const char* system);
   bool factorized() const { return factorized_; }
+  /// The numeric factor's values (supernodal L, xsize doubles) and their count, e.g. to save them.
+  const double* factor_values() const { return static_cast<const double*>(factor_->x); }
+  size_t factor_size() const { return factor_->xsize; }
+  size_t num_supernodes() const { return factor_->nsuper; }
+  /// Takes saved factor values (of this analysis: same order, same pattern) as the factorization
+  /// of the current matrix instead of computing it. False (nothing changed) on a size mismatch.
+  bool set_factor_values(const double* x, size_t count, size_t nsuper);
   /// X = A⁻¹ B, B and X dense column-major n × k.
   void solve(const double* B, int k, double* X);
 

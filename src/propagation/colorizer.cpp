@@ -18,6 +18,9 @@
 #include <string>
 #include <thread>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "polychrome/descriptors/diffusion_distance.h"
 #include "polychrome/descriptors/edge_similarity.h"
 #include "polychrome/cache.h"
@@ -132,7 +135,9 @@ struct Colorizer::Impl {
                                                                 propagator ? propagator->ordering() : std::vector<int>{});
         progress("field", 0.3);
       }
-      field = field_solver->solve(valleys).field;
+      // A hand-drawn line after preprocessing: an update of the field's factorization (exact), unless
+      // every solve is to refactorize.
+      field = field_solver->solve(valleys, options.solver.incremental).field;
       progress("field", 0.8);
       // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
       if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
@@ -165,11 +170,18 @@ struct Colorizer::Impl {
     active = m;
   }
 
-  void prefactor() {
+  void prefactor(const PrefactorValues& saved = {}) {
     if (!options.prefactor || !propagator) return;
     progress("factorization", 0);
-    timings.factor = propagator->prefactor();
+    timings.factor = propagator->prefactor(saved);
     progress("factorization", 1);
+  }
+
+  /// What the saved factorization was computed from: the active weights.
+  uint64_t weights_hash() const {
+    if (!propagator) return 0;
+    const std::vector<double>& w = propagator->weights().edge;
+    return hash_bytes(w.data(), w.size() * sizeof(double), w.size());
   }
 
   /// The symbolic analysis of the propagation system (METIS, single-threaded, about a second at
@@ -271,39 +283,43 @@ struct Colorizer::Impl {
     out.vertex_colors.resize(nv);
     out.vertex_labels.assign(nv, -1);
     out.uncolored_vertices = lp.uncolored;
-    for (int v = 0; v < nv; ++v) {
-      if (!lp.colored[v]) {
-        out.vertex_colors[v] = mesh.colors && static_cast<int>(mesh.colors->size()) == nv ? (*mesh.colors)[v]
-                                                                                         : Vec3::Constant(128.0 / 255.0);
-        continue;
+    const bool input_colors = mesh.colors && static_cast<int>(mesh.colors->size()) == nv;
+    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& range) {
+      for (int v = range.begin(); v != range.end(); ++v) {
+        if (!lp.colored[v]) {
+          out.vertex_colors[v] = input_colors ? (*mesh.colors)[v] : Vec3::Constant(128.0 / 255.0);
+          continue;
+        }
+        // Colors mix the labels' colors with the propagated probabilities: the same as solving
+        // Y, U, V (or R, G, B) separately, since the operator is linear and Σ_k P_k = 1.
+        const double* p = &lp.p[size_t(v) * K];
+        Vec3 col = Vec3::Zero();
+        int best = -1;
+        double best_p = 0;
+        for (int k = 0; k < K; ++k) {
+          col += p[k] * c.label_rgb[k];
+          if (p[k] > best_p) best_p = p[k], best = k;
+        }
+        out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
+        out.vertex_labels[v] = best;
       }
-      // Colors mix the labels' colors with the propagated probabilities: the same as solving
-      // Y, U, V (or R, G, B) separately, since the operator is linear and Σ_k P_k = 1.
-      const double* p = &lp.p[size_t(v) * K];
-      Vec3 col = Vec3::Zero();
-      int best = -1;
-      double best_p = 0;
-      for (int k = 0; k < K; ++k) {
-        col += p[k] * c.label_rgb[k];
-        if (p[k] > best_p) best_p = p[k], best = k;
-      }
-      out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
-      out.vertex_labels[v] = best;
-    }
+    });
     // Face labels: per input face, the label with the largest mean probability over its vertices.
     const int nf = mesh.num_faces();
     out.face_labels.assign(nf, -1);
-    std::vector<double> mean(K);
-    for (int f = 0; f < nf; ++f) {
-      std::fill(mean.begin(), mean.end(), 0.0);
-      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
-        const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
-        for (int k = 0; k < K; ++k) mean[k] += p[k];
+    tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& range) {
+      std::vector<double> mean(K);
+      for (int f = range.begin(); f != range.end(); ++f) {
+        std::fill(mean.begin(), mean.end(), 0.0);
+        for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
+          const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
+          for (int k = 0; k < K; ++k) mean[k] += p[k];
+        }
+        double best_p = 0;
+        for (int k = 0; k < K; ++k)
+          if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
       }
-      double best_p = 0;
-      for (int k = 0; k < K; ++k)
-        if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
-    }
+    });
     return out;
   }
 };
@@ -380,6 +396,7 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   if (s.options.refinement.enabled)
     out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement);
   out.solve_seconds = seconds_since(t0);
+  out.approximate = s.last.approximate;
   return out;
 }
 
@@ -387,6 +404,8 @@ double Colorizer::rebase() {
   Impl& s = *impl_;
   return s.propagator ? s.propagator->rebase() : 0.0;
 }
+
+bool Colorizer::exact_pending() const { return impl_->propagator && impl_->propagator->exact_pending(); }
 
 Coloring Colorizer::colorize(const Scribbles& scribbles) {
   Impl& s = *impl_;
@@ -410,13 +429,16 @@ const std::vector<Vec3>& Colorizer::field() const { return impl_->field; }
 // Layout (native byte order, doubles as stored): magic "PCHRPRE\0", u32 version, u64 mesh hash,
 // u64 #V #E #T, u64 fingerprint of the options that shape the saved results, u8 full_ready, the
 // timings, then length-prefixed arrays: normals, k1, k2, d1, d2, dcurv, H, median/min edge,
-// s, detected valleys, feature triangles, valleys, field, P, and the fill-reducing order. Weights
-// are recomputed on load (milliseconds) from the options given then.
+// s, detected valleys, feature triangles, valleys, field, P, the fill-reducing order, then the
+// propagation system's factorization done at the end of preprocessing (u64 hash of the weights
+// it was computed for, u64 supernode count, its values: empty when the state is saved after a
+// solve). Weights are recomputed on load (milliseconds) from the options given then; the saved
+// factorization replaces the first one when they hash alike (same analysis: the saved order).
 
 namespace {
 
 constexpr char kMagic[8] = {'P', 'C', 'H', 'R', 'P', 'R', 'E', '\0'};
-constexpr uint32_t kVersion = 2;  // 2: the options hash covers valleys and field too
+constexpr uint32_t kVersion = 3;  // 2: the options hash covers valleys and field too; 3: the factorization
 
 template <class T>
 void put(std::ostream& o, const T& x) {
@@ -478,6 +500,11 @@ void Colorizer::save_preprocessed(std::ostream& out) const {
   put_vec(out, s.field);
   put_vec(out, s.penalty);
   put_vec(out, s.propagator ? s.propagator->ordering() : std::vector<int>{});
+  const PrefactorValues f = s.propagator ? s.propagator->prefactor_values() : PrefactorValues{};
+  put<uint64_t>(out, f.count ? s.weights_hash() : 0);
+  put<uint64_t>(out, f.supernodes);
+  put<uint64_t>(out, f.count);
+  if (f.count) out.write(reinterpret_cast<const char*>(f.values), std::streamsize(f.count * sizeof(double)));
   if (!out) throw OutputError(std::string(kWhere) + ": could not write the preprocessed state");
 }
 
@@ -521,6 +548,9 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   s.field = get_vec<Vec3>(in, {nv}, "field");
   s.penalty = get_vec<double>(in, {ne}, "penalties");
   std::vector<int> order = get_vec<int>(in, {0, nv}, "ordering");
+  const uint64_t factor_weights = get<uint64_t>(in), factor_supernodes = get<uint64_t>(in);
+  // A factor of n columns holds at most n(n+1)/2 values (guards against corrupt lengths).
+  const std::vector<double> factor = get_vec<double>(in, {}, "factorization", nv * (nv + 1) / 2);
   for (double x : s.similarity)
     if (!(x >= 0 && x <= 1)) throw InputError(kWhere, "preprocessed state: similarity", "outside [0, 1]");
   for (double x : s.penalty)
@@ -539,7 +569,9 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   }
   s.activate(options.method);
   s.options.solver = options.solver;
-  s.prefactor();
+  PrefactorValues saved;
+  if (!factor.empty() && factor_weights == s.weights_hash()) saved = {factor.data(), factor.size(), factor_supernodes};
+  s.prefactor(saved);
   s.timings.total = seconds_since(start);
   return c;
 }

@@ -61,6 +61,8 @@ constexpr double kMinUpdateFlops = 5e7;
 /// Results kept for repeated constraint sets (undo), at most this many and this many bytes.
 constexpr size_t kCachedResults = 4;
 constexpr size_t kCacheBytes = size_t(64) << 20;
+/// PropagationOptions::approximate_large_updates: the changes an approximate answer applies.
+constexpr int kApproximateRows = 200;
 /// Rounding allowed below 0 in a symmetric solve's probabilities (the maximum principle).
 constexpr double kMaxPrincipleSlack = 1e-9;
 /// Literal weights: UMFPACK's reciprocal condition number below this counts as singular, and
@@ -117,6 +119,7 @@ struct LabelPropagator::Impl {
   std::vector<int> base_label;      // label id per vertex, −1 when free or excluded
   std::vector<int> base_ids;        // label id of each column of base_x
   std::vector<double> base_x;       // #V × base_ids.size(), row-major, unclamped
+  numerics::RowMatrix work_y;       // the updates' backward-solve workspace (kept: no page faults)
 
   /// Forgets the base solution; the factor's memory is kept for the next factorization.
   void invalidate_base() {
@@ -183,10 +186,16 @@ struct LabelPropagator::Impl {
       }
   }
 
+  /// Saved factor values for the next refactorization (prefactor from a cache), or null.
+  const double* preset_values = nullptr;
+  size_t preset_count = 0, preset_nsuper = 0;
+
   void refactorize(const std::vector<char>& identity) {
     invalidate_base();
     fill_values(identity);
-    system->factorize("the propagation matrix");
+    const bool preset = preset_values && system->set_factor_values(preset_values, preset_count, preset_nsuper);
+    preset_values = nullptr;
+    if (!preset) system->factorize("the propagation matrix");
     supernodes.build(system->factor());
     base_identity = identity;
     factor_numeric = true;
@@ -215,8 +224,10 @@ struct LabelPropagator::Impl {
   /// The new solution from the base factorization (see the top of the file); false when the
   /// change is too large, the excluded components differ, or the result fails its residual check.
   bool solve_from_base(const std::vector<int>& col_of, const std::vector<int>& ids, const std::vector<char>& identity,
-                       std::vector<double>* Xout, int* changed) {
+                       std::vector<double>* Xout, int* changed, bool* too_large = nullptr) {
+    if (too_large) *too_large = false;
     const int K = static_cast<int>(ids.size()), Kb = static_cast<int>(base_ids.size());
+    if (K < 1) return false;
     std::vector<int> base_col(K, -1);  // target column → base column
     for (int k = 0; k < K; ++k)
       for (int b = 0; b < Kb; ++b)
@@ -239,7 +250,10 @@ struct LabelPropagator::Impl {
       else if (c1 && c0 && ids[col_of[v]] != base_label[v]) Q.push_back(v);
     }
     *changed = static_cast<int>(S.size() + R.size() + Q.size());
-    if (*changed > options.max_incremental_rows) return false;
+    if (*changed > options.max_incremental_rows) {
+      if (too_large) *too_large = true;
+      return false;
+    }
     const int nS = static_cast<int>(S.size()), nR = static_cast<int>(R.size());
     std::vector<int> idx(n, -1);  // position in S, in R, or in N
     for (int i = 0; i < nS; ++i) idx[S[i]] = i;
@@ -289,7 +303,10 @@ struct LabelPropagator::Impl {
     // max_incremental_cost factorizations' flops (measured break-even ≈ 4-5 at 200K vertices:
     // time ≈ 0.08 s + 0.11 s × ratio against 0.6 s for a refactorization); tiny updates always pass.
     const double max_flops = std::max(options.max_incremental_cost * factor_flops, kMinUpdateFlops);
-    if (!ps.run(supernodes, cols, kMaxUpdateValues, max_flops)) return false;
+    if (!ps.run(supernodes, cols, kMaxUpdateValues, max_flops)) {
+      if (too_large) *too_large = true;
+      return false;
+    }
     std::vector<int> rows;
     Eigen::MatrixXd Z;
     ps.gather(supernodes, &rows, &Z);
@@ -330,36 +347,64 @@ struct LabelPropagator::Impl {
     Eigen::MatrixXd sol = nS + nR > 0 ? Eigen::MatrixXd(M.fullPivLu().solve(rhs)) : Eigen::MatrixXd(0, K);
     if (!sol.allFinite()) return false;
     // V = Z (coefficients): Δy columns as they are, λ on S, B_N τ on N.
-    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nN + K, K);
-    coef.topRows(nS) = sol.topRows(nS);
-    coef.middleRows(nS, nN) = BN * sol.bottomRows(nR);
+    // Only K − 1 columns go through the triangular solves: the new solution's rows sum to 1 in
+    // every component it covers (the constant vector satisfies the Laplacian rows and every
+    // constraint row holds one indicator), so the last column is 1 minus the others.
+    const int Kc = K - 1;
+    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nN + K, Kc);
+    coef.topRows(nS) = sol.topRows(nS).leftCols(Kc);
+    coef.middleRows(nS, nN) = BN * sol.bottomRows(nR).leftCols(Kc);
     coef.bottomRows(K).setIdentity();
     const Eigen::MatrixXd V = Z * coef;
-    numerics::RowMatrix Y = numerics::RowMatrix::Zero(n, K);
+    numerics::RowMatrix& Y = work_y;
+    Y.resize(n, Kc);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, kGrain), [&](const tbb::blocked_range<int>& range) {
+      Y.middleRows(range.begin(), range.size()).setZero();
+    });
     for (size_t u = 0; u < rows.size(); ++u) Y.row(rows[u]) = V.row(u);
-    numerics::backward_solve(supernodes, Y);
+    if (Kc > 0) numerics::backward_solve(supernodes, Y);
     std::vector<double>& X = *Xout;
     X.resize(size_t(n) * K);
     tbb::parallel_for(tbb::blocked_range<int>(0, n, kGrain), [&](const tbb::blocked_range<int>& range) {
-      for (int v = range.begin(); v != range.end(); ++v)
-        for (int k = 0; k < K; ++k) X[size_t(v) * K + k] = x0(v, k) + Y(iperm[v], k);
+      for (int v = range.begin(); v != range.end(); ++v) {
+        double* xv = &X[size_t(v) * K];
+        const double* yv = Kc > 0 ? &Y(iperm[v], 0) : nullptr;
+        const double* bv = &base_x[size_t(v) * Kb];
+        double sum = 0;
+        for (int k = 0; k < Kc; ++k) {
+          xv[k] = (base_col[k] >= 0 ? bv[base_col[k]] : 0.0) + yv[k];
+          sum += xv[k];
+        }
+        xv[Kc] = 1.0 - sum;
+      }
     });
-    for (int i = 0; i < nR; ++i)
-      for (int k = 0; k < K; ++k) X[size_t(R[i]) * K + k] += sol(nS + i, k);
-    // Residual of the new system on its free rows (relative to the row's degree).
+    for (int i = 0; i < nR; ++i) {
+      double* xv = &X[size_t(R[i]) * K];
+      double sum = 0;
+      for (int k = 0; k < Kc; ++k) xv[k] += sol(nS + i, k), sum += xv[k];
+      xv[Kc] = 1.0 - sum;
+    }
+    // Residual of the new system on its free rows (relative to the row's degree), on the K − 1
+    // solved columns (the last one's is minus their sum).
     const double worst = tbb::parallel_reduce(
         tbb::blocked_range<int>(0, n, kGrain), 0.0,
         [&](const tbb::blocked_range<int>& range, double acc) {
+          std::vector<double> r(std::max(Kc, 1));
           for (int i = range.begin(); i != range.end(); ++i) {
             if (identity[i]) continue;
-            for (int k = 0; k < K; ++k) {
-              double r = degree[i] * X[size_t(i) * K + k];
-              for (int p = ring_offset[i]; p < ring_offset[i + 1]; ++p) {
-                const int j = ring_vertex[p];
-                const double xj = col_of[j] >= 0 ? (col_of[j] == k ? 1.0 : 0.0) : X[size_t(j) * K + k];
-                r -= weights.edge[ring_edge[p]] * xj;
+            for (int k = 0; k < Kc; ++k) r[k] = degree[i] * X[size_t(i) * K + k];
+            for (int p = ring_offset[i]; p < ring_offset[i + 1]; ++p) {
+              const int j = ring_vertex[p];
+              const double w = weights.edge[ring_edge[p]];
+              if (col_of[j] >= 0) {
+                if (col_of[j] < Kc) r[col_of[j]] -= w;
+              } else {
+                const double* xj = &X[size_t(j) * K];
+                for (int k = 0; k < Kc; ++k) r[k] -= w * xj[k];
               }
-              const double rel = degree[i] > 0 ? std::abs(r) / degree[i] : std::abs(r);
+            }
+            for (int k = 0; k < Kc; ++k) {
+              const double rel = degree[i] > 0 ? std::abs(r[k]) / degree[i] : std::abs(r[k]);
               acc = std::isfinite(rel) ? std::max(acc, rel) : INFINITY;
             }
           }
@@ -369,10 +414,78 @@ struct LabelPropagator::Impl {
     return worst <= options.incremental_tolerance;
   }
 
-  /// The constraints of the last solve when it was an update (what rebase() factorizes).
+  /// A change too large for an update, made small: of the newly constrained (and relabeled)
+  /// vertices only a spread-out subset, at most kApproximateRows in all, is applied (per label, no
+  /// two within r rings of each other, r doubling until they fit); the others keep the base's
+  /// state (free, or their base label). Released constraints (R) are all applied. False when even
+  /// those exceed the budget.
+  bool thin_change(std::vector<int>* col_of, std::vector<char>* identity, const std::vector<int>& ids) const {
+    const int K = static_cast<int>(ids.size());
+    auto target_col = [&](int id) {
+      for (int k = 0; k < K; ++k)
+        if (ids[k] == id) return k;
+      return -1;
+    };
+    std::vector<int> candidates;  // S, and Q whose base label is still a column
+    int kept = 0;                 // changes that must be applied
+    for (int v = 0; v < n; ++v) {
+      const int c1 = (*col_of)[v], b = base_label[v];
+      if (c1 >= 0 && b < 0) candidates.push_back(v);
+      else if (c1 >= 0 && ids[c1] != b) (target_col(b) >= 0 ? candidates.push_back(v) : void(++kept));
+      else if (c1 < 0 && b >= 0 && !(*identity)[v]) ++kept;
+    }
+    const int budget = kApproximateRows - kept;
+    if (budget < 1) return false;
+    std::vector<int> picked, stamp(n, -1), queue;
+    std::vector<int> blocked(n, -1);  // label column that blocks this vertex, for the current radius
+    for (int radius = 1; radius <= (1 << 12); radius *= 2) {
+      picked.clear();
+      std::fill(blocked.begin(), blocked.end(), -1);
+      std::fill(stamp.begin(), stamp.end(), -1);
+      for (int v : candidates) {
+        const int k = (*col_of)[v];
+        if (blocked[v] == k) continue;
+        picked.push_back(v);
+        if (static_cast<int>(picked.size()) > budget) break;
+        // Block the vertices of the same label within `radius` rings (BFS).
+        queue.assign(1, v);
+        stamp[v] = v;
+        for (size_t head = 0, depth = 0; head < queue.size() && depth < size_t(radius); ++depth) {
+          const size_t end = queue.size();
+          for (; head < end; ++head) {
+            const int u = queue[head];
+            for (int r = ring_offset[u]; r < ring_offset[u + 1]; ++r) {
+              const int w = ring_vertex[r];
+              if (stamp[w] != v) stamp[w] = v, queue.push_back(w);
+            }
+          }
+        }
+        for (size_t q = 0; q < queue.size(); ++q)
+          if ((*col_of)[queue[q]] == k) blocked[queue[q]] = k;
+      }
+      if (static_cast<int>(picked.size()) <= budget) break;
+    }
+    if (static_cast<int>(picked.size()) > budget) return false;
+    std::vector<char> keep(n, 0);
+    for (int v : picked) keep[v] = 1;
+    for (int v : candidates) {
+      if (keep[v]) continue;
+      const int b = base_label[v];
+      if (b < 0) (*col_of)[v] = -1, (*identity)[v] = 0;
+      else (*col_of)[v] = target_col(b);
+    }
+    return true;
+  }
+
+  /// The constraints of the last solve when it was an update or an approximate answer (what
+  /// rebase() factorizes); for an approximate answer also what the exact result is cached under.
   struct Pending {
     std::vector<int> col_of, ids;
     std::vector<char> identity;
+    bool approximate = false;
+    std::vector<int> vertices, labels;  // sorted by vertex: the cache key
+    std::vector<char> colored;
+    int uncolored = 0;
   } pending;
 
   /// Factorizes at these constraints and makes them the base; X = the solution. Returns the
@@ -389,6 +502,42 @@ struct LabelPropagator::Impl {
     base_ids = ids;
     base_x = *X;
     return seconds;
+  }
+
+  /// out.p from a solution X (#V × K, unclamped): constrained rows exact indicators, the others
+  /// clamped to [0, 1]; rows of uncolored vertices 0.
+  void probabilities(const std::vector<int>& col_of, int K, const std::vector<double>& X, LabelProbabilities* out) const {
+    out->p.assign(size_t(n) * K, 0.0);
+    const double min_p = tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, n, kGrain), 0.0,
+        [&](const tbb::blocked_range<int>& range, double acc) {
+          for (int v = range.begin(); v != range.end(); ++v) {
+            if (!out->colored[v]) continue;
+            double* row = &out->p[size_t(v) * K];
+            if (col_of[v] >= 0) {
+              row[col_of[v]] = 1.0;  // exact, whatever the rounding
+              continue;
+            }
+            for (int k = 0; k < K; ++k) {
+              const double x = X[size_t(v) * K + k];
+              acc = std::isfinite(x) ? std::min(acc, x) : -INFINITY;
+              row[k] = std::clamp(x, 0.0, 1.0);
+            }
+          }
+          return acc;
+        },
+        [](double a, double b) { return std::min(a, b); });
+    if (!std::isfinite(min_p)) throw SolverError(std::string(kWhere) + ": the solve produced non-finite values");
+    // The maximum principle: P is a convex combination (up to rounding).
+    assert(min_p >= -kMaxPrincipleSlack);
+    (void)min_p;
+  }
+
+  /// Keeps a result for repeated constraint sets (a few recent ones).
+  void remember(std::vector<int> sv, std::vector<int> sl, const std::vector<int>& ids, const LabelProbabilities& r) {
+    const size_t bytes = r.p.size() * sizeof(double);
+    cache.push_front({std::move(sv), std::move(sl), ids, r});
+    while (cache.size() > kCachedResults || (cache.size() > 1 && cache.size() * bytes > kCacheBytes)) cache.pop_back();
   }
 
   LabelProbabilities solve_symmetric(const std::vector<int>& vertices, const std::vector<int>& labels,
@@ -411,11 +560,28 @@ struct LabelPropagator::Impl {
     std::vector<double> X;
     bool done = false;
     if (factor_numeric && options.incremental && !base_label.empty()) {
-      done = solve_from_base(col_of, ids, identity, &X, &out.changed_rows);
+      bool too_large = false;
+      done = solve_from_base(col_of, ids, identity, &X, &out.changed_rows, &too_large);
       out.incremental = done;
+      // Too large for an update: an approximate answer now (a thinned change), the exact one
+      // from rebase() (a refactorization, in idle time) — never a refactorization here.
+      if (!done && too_large && options.approximate_large_updates) {
+        std::vector<int> col_a = col_of;
+        std::vector<char> identity_a = identity;
+        int changed_a = 0;
+        if (thin_change(&col_a, &identity_a, ids) && solve_from_base(col_a, ids, identity_a, &X, &changed_a)) {
+          out.incremental = out.approximate = done = true;
+        }
+      }
     }
     if (done) {
-      pending = {col_of, ids, identity};  // rebase() can make it the base
+      pending = {};  // rebase() can make it the base
+      pending.col_of = col_of, pending.ids = ids, pending.identity = identity;
+      if (out.approximate) {
+        pending.approximate = true;
+        pending.vertices = vertices, pending.labels = labels;
+        pending.colored = out.colored, pending.uncolored = out.uncolored;
+      }
     } else {
       pending = {};
       out.factor_seconds = factor_at(col_of, ids, identity, &X);
@@ -423,27 +589,7 @@ struct LabelPropagator::Impl {
       out.changed_rows = n;
     }
     out.solve_seconds = seconds_since(t0);
-    out.p.assign(size_t(n) * K, 0.0);
-    double min_p = 0;
-    bool finite = true;
-    for (int v = 0; v < n; ++v) {
-      if (!out.colored[v]) continue;
-      double* row = &out.p[size_t(v) * K];
-      if (col_of[v] >= 0) {
-        row[col_of[v]] = 1.0;  // exact, whatever the rounding
-        continue;
-      }
-      for (int k = 0; k < K; ++k) {
-        const double x = X[size_t(v) * K + k];
-        finite &= std::isfinite(x);
-        min_p = std::min(min_p, x);
-        row[k] = std::clamp(x, 0.0, 1.0);
-      }
-    }
-    if (!finite) throw SolverError(std::string(kWhere) + ": the solve produced non-finite values");
-    // The maximum principle: P is a convex combination (up to rounding).
-    assert(min_p >= -kMaxPrincipleSlack);
-    (void)min_p;
+    probabilities(col_of, K, X, &out);
     return out;
   }
 
@@ -603,7 +749,7 @@ std::vector<int> LabelPropagator::ordering() const {
   return s.system->ordering();
 }
 
-double LabelPropagator::prefactor() {
+double LabelPropagator::prefactor(const PrefactorValues& saved) {
   Impl& s = *impl_;
   if (!s.weights.symmetric || s.n == 0 || !s.options.incremental) return 0;
   auto t0 = std::chrono::steady_clock::now();
@@ -618,9 +764,19 @@ double LabelPropagator::prefactor() {
       anchors.push_back(v);
     }
   if (anchors.empty()) return 0;
+  s.preset_values = saved.values, s.preset_count = saved.count, s.preset_nsuper = saved.supernodes;
   s.solve_symmetric(anchors, std::vector<int>(anchors.size(), 0), {kPrefactorLabelId});
+  s.preset_values = nullptr;
   return seconds_since(t0);
 }
+
+PrefactorValues LabelPropagator::prefactor_values() const {
+  const Impl& s = *impl_;
+  if (!s.system || !s.factor_numeric || s.base_ids.size() != 1 || s.base_ids[0] != kPrefactorLabelId) return {};
+  return {s.system->factor_values(), s.system->factor_size(), s.system->num_supernodes()};
+}
+
+
 
 double LabelPropagator::rebase() {
   Impl& s = *impl_;
@@ -629,9 +785,22 @@ double LabelPropagator::rebase() {
   Impl::Pending p = std::move(s.pending);
   s.pending = {};
   std::vector<double> X;
-  s.factor_at(p.col_of, p.ids, p.identity, &X);
+  const double factor_seconds = s.factor_at(p.col_of, p.ids, p.identity, &X);
+  if (p.approximate) {  // the exact result of the last (approximate) solve: its next solve() reads it
+    LabelProbabilities r;
+    r.num_labels = static_cast<int>(p.ids.size());
+    r.colored = std::move(p.colored);
+    r.uncolored = p.uncolored;
+    r.changed_rows = s.n;
+    r.factor_seconds = factor_seconds;
+    s.probabilities(p.col_of, r.num_labels, X, &r);
+    r.solve_seconds = seconds_since(t0) - factor_seconds;
+    s.remember(std::move(p.vertices), std::move(p.labels), p.ids, r);
+  }
   return seconds_since(t0);
 }
+
+bool LabelPropagator::exact_pending() const { return impl_->pending.approximate; }
 
 LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, const std::vector<int>& labels,
                                           int num_labels) {
@@ -687,11 +856,8 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
   } else {
     r = s.solve_literal(sv, sl, num_labels);
   }
-  // Keep a few recent results.
-  const size_t bytes = r.p.size() * sizeof(double);
-  s.cache.push_front({std::move(sv), std::move(sl), label_ids, r});
-  while (s.cache.size() > kCachedResults || (s.cache.size() > 1 && s.cache.size() * bytes > kCacheBytes))
-    s.cache.pop_back();
+  // Keep a few recent results (not approximate ones: rebase() caches the exact one).
+  if (!r.approximate) s.remember(std::move(sv), std::move(sl), label_ids, r);
   return r;
 }
 

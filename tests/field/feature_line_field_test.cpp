@@ -144,6 +144,40 @@ TEST(FeatureLineField, SolverReuseMatchesOneShot) {
   }
 }
 
+TEST(FeatureLineField, LineAddedToTheValleysIsAnExactUpdate) {
+  // A base valley set, then hand-drawn lines added to it (one crossing the base, one apart) and
+  // removed again: each field from the base's factorization equals a global solve.
+  auto g = test::grooved_plate(60);
+  Topology t = build_topology(g.mesh);
+  FeatureLineFieldSolver solver(g.mesh, t);
+  const std::vector<char> base = band(g.mesh, 0.3, 0.33);
+  ASSERT_FALSE(solver.solve(base, true).updated);  // no base yet: a factorization
+  std::vector<char> crossing = base, apart = base;
+  for (int tri = 0; tri < g.mesh.num_triangles(); ++tri) {
+    double x = 0, y = 0;
+    for (int i : g.mesh.triangles[tri]) x += g.mesh.positions[i].x() / 3, y += g.mesh.positions[i].y() / 3;
+    if (std::abs(y - 0.5) < 0.012 && x > 0.2 && x < 0.6) crossing[tri] = 1;
+    if (std::abs(x - y) < 0.01 && x > 0.6 && x < 0.9) apart[tri] = 1;
+  }
+  for (const auto& v : {apart, base, crossing}) {
+    FeatureLineField a = solver.solve(v, true), b = feature_line_field(g.mesh, t, v);
+    if (v != crossing) {
+      EXPECT_TRUE(a.updated);  // (crossing may free a fixed vertex: then a factorization)
+    }
+    ASSERT_EQ(a.boundary, b.boundary);
+    double worst = 0;
+    for (int i = 0; i < g.mesh.num_vertices(); ++i) worst = std::max(worst, (a.field[i] - b.field[i]).norm());
+    EXPECT_LT(worst, 1e-9);
+    // A difference the test can see: the line changes the field.
+    double changed = 0;
+    const FeatureLineField c = feature_line_field(g.mesh, t, base);
+    for (int i = 0; i < g.mesh.num_vertices(); ++i) changed = std::max(changed, (a.field[i] - c.field[i]).norm());
+    if (v != base) {
+      EXPECT_GT(changed, 0.1);
+    }
+  }
+}
+
 TEST(FeatureLineField, GivenOrderingGivesTheSameField) {
   // A fill-reducing order only renumbers the unknowns: reversed and shuffled orders must give the
   // field of CHOLMOD's own ordering, on valleys with black vertices and several fixed sets.

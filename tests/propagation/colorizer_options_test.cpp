@@ -57,6 +57,7 @@ const std::vector<Change> kApplied = {
     {"penalty_strength", [](ColorizerOptions& o) { o.penalty_strength = 0.5; }},
     {"penalty_power", [](ColorizerOptions& o) { o.penalty_power = 0.5; }},
     {"solver.max_incremental_rows", [](ColorizerOptions& o) { o.solver.max_incremental_rows = 10; }},
+    {"solver.approximate_large_updates", [](ColorizerOptions& o) { o.solver.approximate_large_updates = false; }},
     {"prefactor", [](ColorizerOptions& o) { o.prefactor = false; }},
 };
 

@@ -270,6 +270,41 @@ TEST(Colorizer, ExposesWhatTheAlgorithmSees) {
   EXPECT_THROW(c.solve(bad), InputError);  // no label color
 }
 
+TEST(Colorizer, CachedFactorizationGivesTheSameColors) {
+  // Saved right after preprocessing, the state holds the factorization; a cached start takes it
+  // when its weights are the same and computes its own otherwise: either way the colors are those
+  // of a fresh session.
+  Mesh m = bumpy_sphere(3);
+  ColorizerOptions o;
+  Colorizer c(m, o);
+  std::stringstream with_factor, without;
+  c.save_preprocessed(with_factor);
+  ColorizerOptions no_prefactor = o;
+  no_prefactor.prefactor = false;
+  Colorizer(m, no_prefactor).save_preprocessed(without);
+  EXPECT_GT(with_factor.str().size(), without.str().size() + 8 * size_t(m.num_vertices()));
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {300, 301}));
+  const Coloring a = c.solve(constraints_of(c, s));
+  Colorizer d = Colorizer::load_preprocessed(m, with_factor, o);
+  const Coloring b = d.solve(constraints_of(d, s));
+  for (int v = 0; v < m.num_vertices(); ++v) EXPECT_LT((a.vertex_colors[v] - b.vertex_colors[v]).norm(), 1e-12);
+  // Other weights: the saved factorization does not fit them.
+  ColorizerOptions o2 = o;
+  o2.weights.global_scale = 0.5;
+  std::stringstream again(with_factor.str());
+  Colorizer e = Colorizer::load_preprocessed(m, again, o2);
+  Colorizer f(m, o2);
+  const Coloring x = e.solve(constraints_of(e, s)), y = f.solve(constraints_of(f, s));
+  double moved = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    EXPECT_LT((x.vertex_colors[v] - y.vertex_colors[v]).norm(), 1e-9);
+    moved = std::max(moved, (x.vertex_colors[v] - a.vertex_colors[v]).norm());
+  }
+  EXPECT_GT(moved, 1e-3);  // the weights matter
+}
+
 TEST(Colorizer, SavedPreprocessedStateGivesTheSameColors) {
   Mesh m = bumpy_sphere(3);
   for (Method method : {Method::Basic, Method::Full}) {

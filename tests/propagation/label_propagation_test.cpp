@@ -361,3 +361,52 @@ TEST(LabelPropagation, IncrementalWithLabelsAppearingAndDisappearing) {
   EXPECT_TRUE(r3.incremental);
   EXPECT_THROW(session.solve({1}, {0}, std::vector<int>{4, 4}), InputError);
 }
+
+TEST(LabelPropagation, ChangeTooLargeForAnUpdateIsApproximateThenExact) {
+  // 10 strokes of 61 vertices as the first solve after prefactor(), then one stroke of 700: both
+  // beyond max_incremental_rows (600). The first answer is approximate (no refactorization):
+  // every stroke vertex holds its label; rebase() computes the exact result, which the same
+  // solve() then returns, equal to a from-scratch solve.
+  Mesh m = test::torus(2, 0.6, 120, 60);
+  Topology t = build_topology(m);
+  const int nv = m.num_vertices();
+  const auto w = random_weights(t.edges.size(), 5, 1e-3);
+  PropagationOptions scratch, opts;
+  scratch.incremental = false;
+  opts.max_incremental_cost = 1e9;  // only the row limit (on a mesh this small a factorization costs less)
+  LabelPropagator session(t, nv, symmetric(w), opts);
+  session.prefactor();
+  std::vector<int> cv, cl;
+  const std::vector<int> ids = {3, 8, 13};
+  for (int s = 0; s < 10; ++s)
+    for (int i = 0; i < 61; ++i) cv.push_back(i * 60 + 6 * s), cl.push_back(s % 3);  // 61 ring vertices each
+  auto check_round = [&](const char* what) {
+    SCOPED_TRACE(what);
+    const auto first = session.solve(cv, cl, ids);
+    EXPECT_TRUE(first.approximate);
+    EXPECT_TRUE(session.exact_pending());
+    for (size_t q = 0; q < cv.size(); ++q) EXPECT_EQ(first.p[size_t(cv[q]) * 3 + cl[q]], 1.0);
+    const auto ref = LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids);
+    EXPECT_GT(max_diff(first, ref), 1e-6);  // an approximation indeed
+    EXPECT_LT(max_diff(first, ref), 0.9);
+    EXPECT_GT(session.rebase(), 0.0);
+    EXPECT_FALSE(session.exact_pending());
+    const auto exact = session.solve(cv, cl, ids);
+    EXPECT_FALSE(exact.approximate);
+    EXPECT_LT(max_diff(exact, ref), 1e-9);
+    EXPECT_EQ(exact.colored, ref.colored);
+  };
+  check_round("10 strokes of 61 vertices");
+  for (int i = 0; i < 700; ++i) cv.push_back(7200 - 1 - i * 3), cl.push_back(1);  // one stroke over 600 vertices
+  std::vector<char> seen(nv, 0);
+  for (int v : cv) ASSERT_FALSE(seen[v]++) << v;
+  check_round("a stroke of 700 vertices");
+  // Without approximate answers, the same change is a refactorization, exact at once.
+  PropagationOptions exact_only = opts;
+  exact_only.approximate_large_updates = false;
+  LabelPropagator direct(t, nv, symmetric(w), exact_only);
+  direct.prefactor();
+  const auto d = direct.solve(cv, cl, ids);
+  EXPECT_FALSE(d.approximate);
+  EXPECT_LT(max_diff(d, LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids)), 1e-9);
+}

@@ -27,6 +27,7 @@ struct FeatureLineField {
   std::vector<char> boundary;  ///< #V 1 for the vertices with a prescribed direction (Dirichlet values)
   int fixed_vertices = 0;      ///< count of boundary
   int black_vertices = 0;      ///< marked vertices on no surrounding face (left free, Fig. 5's black)
+  bool updated = false;        ///< FeatureLineFieldSolver::solve: from the last factorization (no refactorization)
 };
 
 /// Sec. 4.2. The vertices of the valley triangles are marked; a surrounding face has exactly two
@@ -61,7 +62,14 @@ class FeatureLineFieldSolver {
   FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept;
   FeatureLineFieldSolver& operator=(FeatureLineFieldSolver&&) noexcept;
 
-  FeatureLineField solve(const std::vector<char>& valley_triangles);
+  /// allow_update: when the valley set only adds fixed vertices to those of the last global
+  /// solve (a hand-drawn feature line drawn after the detected valleys; changed directions on
+  /// fixed vertices are fine), the field comes from that solve's factorization by a capacitance
+  /// system over the new fixed vertices (two triangular solves of 3 columns and one of the
+  /// forward solves restricted to their elimination-tree paths: no refactorization), equal to the
+  /// global solve up to rounding. Else — and always with allow_update = false — a numeric
+  /// factorization, which becomes the base of later updates.
+  FeatureLineField solve(const std::vector<char>& valley_triangles, bool allow_update = false);
 
  private:
   struct Impl;

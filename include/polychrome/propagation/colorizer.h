@@ -30,6 +30,10 @@ struct Coloring {
   std::vector<int> face_labels;     ///< #F input faces: the label with the largest mean over the face's vertices
   int uncolored_vertices = 0;       ///< vertices in components without any scribble
   double solve_seconds = 0;
+  /// A first answer to a change too large for an update (LabelProbabilities::approximate): the
+  /// strokes' vertices have their colors, the rest is close; rebase() computes the exact result
+  /// and the next solve() of the same constraints returns it.
+  bool approximate = false;
 };
 
 /// Preprocessing timings per stage, in seconds.
@@ -65,6 +69,8 @@ class Colorizer {
   /// refactorize at its strokes so that the next added or removed stroke is a small update.
   /// Returns the seconds it took (0: nothing to do).
   double rebase();
+  /// The last solve was approximate and rebase() has not yet computed its exact result.
+  bool exact_pending() const;
 
   /// Convenience: scribbles → constraints (and feature lines) → solve.
   Coloring colorize(const Scribbles& scribbles);

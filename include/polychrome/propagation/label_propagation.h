@@ -53,6 +53,12 @@ struct PropagationOptions {
   /// update's cost per flop is lower than a factorization's; see the bench's add/remove columns).
   double max_incremental_cost = 4.0;
   bool incremental = true;  ///< false: every solve refactorizes
+  /// A change beyond what an update can take (max_incremental_rows, max_incremental_cost) is
+  /// answered at once by an approximate solve — an update applying a spread-out subset of at most
+  /// 200 of the changed constraints, the strokes' own vertices exact — and marked approximate;
+  /// rebase() then refactorizes and caches the exact result, which the same solve() returns
+  /// next. false: such a solve refactorizes at once (exact, slower).
+  bool approximate_large_updates = true;
   /// An incremental solve is accepted when every free row's residual, relative to the row's
   /// Σ_j w_ij, is below this; else the matrix is refactorized.
   double incremental_tolerance = 1e-9;
@@ -72,9 +78,18 @@ struct LabelProbabilities {
   std::vector<char> colored;
   int uncolored = 0;
   bool incremental = false;   ///< solved from the previous factorization (or a cached result)
+  /// An approximate answer to a change too large for an update (PropagationOptions::
+  /// approximate_large_updates): rebase() computes the exact one, the next solve() returns it.
+  bool approximate = false;
   int changed_rows = 0;       ///< constraints changed since the factorization, or #V after a refactorization
   double factor_seconds = 0;  ///< numerical factorization or update
   double solve_seconds = 0;   ///< triangular solves
+};
+
+/// A saved numeric factorization of the propagation system (LabelPropagator::prefactor_values).
+struct PrefactorValues {
+  const double* values = nullptr;
+  size_t count = 0, supernodes = 0;
 };
 
 /// The propagation system of one mesh and one set of weights; solves for constraint sets.
@@ -105,7 +120,14 @@ class LabelPropagator {
   /// bench prints both; README, "Speed, measured"). Does nothing for
   /// non-symmetric weights or incremental = false. Returns the seconds it took. set_weights()
   /// drops it.
-  double prefactor();
+  ///
+  /// saved: the values prefactor_values() gave for the same mesh, weights and ordering (a
+  /// preprocessing cache): taken as the factorization instead of computing it (when their sizes
+  /// match this analysis; else it is computed).
+  double prefactor(const PrefactorValues& saved = {});
+  /// The factor prefactor() computed while it is still the current one (no solve since), for a
+  /// cache; empty (count 0) otherwise. Points into the propagator: valid until its next solve.
+  PrefactorValues prefactor_values() const;
   static constexpr int kPrefactorLabelId = 2147483647;  ///< the base system's label id (INT_MAX; any id works, even a caller's)
 
   /// An update's cost grows with the constraints changed since the last factorization. When the
@@ -113,6 +135,8 @@ class LabelPropagator {
   /// starts from them (one numeric factorization): for idle time, e.g.
   /// while the user draws the next stroke. Returns the seconds it took (0: nothing to do).
   double rebase();
+  /// The last solve was approximate and rebase() has not yet computed its exact result.
+  bool exact_pending() const;
 
   /// New weights on the same mesh (e.g. another method, new feature lines): keeps the symbolic
   /// analysis, drops the factorization and cached results.
