@@ -33,10 +33,13 @@ constexpr double kNegligibleWeight = 1e-8;
 /// (q on the marked edge's line), and a vertex's summed direction when below kMinDirection.
 constexpr double kCollinear = 1e-12;
 constexpr double kMinDirection = 1e-12;
-/// An update from the base factorization takes at most this many newly fixed vertices (a hand-
-/// drawn line at 400K faces: ~100-300) and a forward solve of at most this many doubles.
+/// An update from the base factorization takes at most this many newly fixed vertices and
+/// neighbours of released ones (a hand-drawn line at 400K faces: ~100-300) and a forward solve
+/// of at most this many doubles.
 constexpr int kMaxUpdateRows = 1500;
 constexpr size_t kMaxUpdateValues = size_t(16) << 20;
+/// An update is accepted when every free row's residual, relative to its diagonal, is below this.
+constexpr double kUpdateTolerance = 1e-9;
 
 }  // namespace
 
@@ -108,55 +111,108 @@ struct FeatureLineFieldSolver::Impl {
     return F;
   }
 
-  /// F from the base factorization when the new constraints add vertices to the base's (S) and
-  /// change values on it, but release none: with x̃ = A0⁻¹ B0 (the base's constraint set, new
-  /// values) the rows of S are Laplacian rows in A0, and F = x̃ + A0⁻¹ E_S λ with the |S|² system
-  /// (A0⁻¹)_SS λ = X_S − x̃_S (its matrix Zᵀ Z, Z = L⁻¹ P E_S on the elimination-tree paths of S)
-  /// is exact: every other free row keeps its Laplacian row, S takes its values. False (nothing
-  /// done) without a base, when a constraint is released or S is too large.
+  /// F from the base factorization (A0, constraint set C0) for the constraint set C1 (label_
+  /// propagation.cpp's capacitance update, with w_ij = −L_ij): S = C1 \ C0 become free sources λ
+  /// with F_S = X_S, R = C0 \ C1 identity rows with values τ that make their Laplacian rows hold,
+  /// N = the free neighbours of R. With x̃ = A0⁻¹ y (the base's pattern, the new values on C0 ∩ C1,
+  /// 0 on R), F = x̃ + A0⁻¹ (E_S λ + E_N B_N τ) + E_R τ, where (λ, τ) solve an (|S|+|R|)² system
+  /// built from G = Zᵀ Z, Z = L⁻¹ P [E_S E_N] on the elimination-tree paths of S ∪ N: exact, no
+  /// refactorization. False (nothing done) without a base or when S ∪ N is too large.
   bool update(const std::vector<char>& constrained, const Eigen::MatrixXd& X, Eigen::MatrixXd* F) {
     if (!has_base) return false;
     const int nv = static_cast<int>(constrained.size());
-    std::vector<int> S;
+    std::vector<int> S, R, N;
+    std::vector<int> idx(nv, -1);
     for (int v = 0; v < nv; ++v) {
-      if (base_constrained[v] && !constrained[v]) return false;
-      if (constrained[v] && !base_constrained[v]) S.push_back(v);
+      if (constrained[v] && !base_constrained[v]) idx[v] = static_cast<int>(S.size()), S.push_back(v);
+      if (base_constrained[v] && !constrained[v]) idx[v] = static_cast<int>(R.size()), R.push_back(v);
     }
-    if (static_cast<int>(S.size()) > kMaxUpdateRows) return false;
+    const int* outer = L.outerIndexPtr();
+    const int* inner = L.innerIndexPtr();
+    const double* val = L.valuePtr();
+    auto free_both = [&](int j) { return !constrained[j] && !base_constrained[j]; };
+    for (int r : R)
+      for (int k = outer[r]; k < outer[r + 1]; ++k) {
+        const int j = inner[k];
+        if (j != r && free_both(j) && idx[j] < 0) idx[j] = static_cast<int>(N.size()), N.push_back(j);
+      }
+    const int nS = static_cast<int>(S.size()), nR = static_cast<int>(R.size()), nN = static_cast<int>(N.size());
+    if (nS + nN > kMaxUpdateRows || nR > kMaxUpdateRows) return false;
     const std::vector<int>& iperm = system->inverse_ordering();
-    Eigen::MatrixXd X0 = X;  // the new values on the base's constraints only
-    for (int v : S) X0.row(v).setZero();
-    const Eigen::MatrixXd B0 = rhs(base_constrained, X0);
+    Eigen::MatrixXd X0 = X;  // the new values on C0 ∩ C1; 0 on S (free in A0) and on R
+    for (int v = 0; v < nv; ++v)
+      if (!(constrained[v] && base_constrained[v])) X0.row(v).setZero();
+    const Eigen::MatrixXd y = rhs(base_constrained, X0);
     Eigen::MatrixXd Xt(nv, 3);
-    system->solve(B0.data(), 3, Xt.data());
-    if (S.empty()) {
+    system->solve(y.data(), 3, Xt.data());
+    if (nS + nR == 0) {
       *F = std::move(Xt);
       return true;
     }
-    std::vector<std::vector<std::pair<int, double>>> cols;
-    cols.reserve(S.size());
-    for (int v : S) cols.push_back({{iperm[v], 1.0}});
-    numerics::PathSolve ps;
-    if (!ps.run(supernodes, cols, kMaxUpdateValues, 1e300)) return false;
-    std::vector<int> rows;
-    Eigen::MatrixXd Z;
-    ps.gather(supernodes, &rows, &Z);
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(Z.cols(), Z.cols());
-    G.selfadjointView<Eigen::Upper>().rankUpdate(Z.transpose());
-    const int m = static_cast<int>(S.size());
-    Eigen::MatrixXd r(m, 3);
-    for (int i = 0; i < m; ++i) r.row(i) = X.row(S[i]) - Xt.row(S[i]);
-    const Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt(G);
-    if (ldlt.info() != Eigen::Success) return false;
-    const Eigen::MatrixXd lambda = ldlt.solve(r);
-    if (!lambda.allFinite()) return false;
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(nS + nN, nS + nN);
+    if (nS + nN > 0) {
+      std::vector<std::vector<std::pair<int, double>>> cols;
+      cols.reserve(nS + nN);
+      for (int v : S) cols.push_back({{iperm[v], 1.0}});
+      for (int v : N) cols.push_back({{iperm[v], 1.0}});
+      numerics::PathSolve ps;
+      if (!ps.run(supernodes, cols, kMaxUpdateValues, 1e300)) return false;
+      std::vector<int> rows;
+      Eigen::MatrixXd Z;
+      ps.gather(supernodes, &rows, &Z);
+      G.selfadjointView<Eigen::Upper>().rankUpdate(Z.transpose());
+      G.triangularView<Eigen::StrictlyLower>() = G.transpose();
+    }
+    Eigen::MatrixXd BN = Eigen::MatrixXd::Zero(nN, nR), LR = Eigen::MatrixXd::Zero(nR, nR), WRc = Eigen::MatrixXd::Zero(nR, 3);
+    for (int r : R)
+      for (int k = outer[r]; k < outer[r + 1]; ++k) {
+        const int j = inner[k];
+        if (j == r) {
+          LR(idx[r], idx[r]) += val[k];
+          continue;
+        }
+        const double w = -val[k];
+        if (base_constrained[j] && !constrained[j]) LR(idx[r], idx[j]) -= w;  // j ∈ R
+        else if (constrained[j]) WRc.row(idx[r]) += w * X.row(j);
+        else BN(idx[j], idx[r]) = w;  // j ∈ N
+      }
+    Eigen::MatrixXd xS(nS, 3), xN(nN, 3);
+    for (int i = 0; i < nS; ++i) xS.row(i) = Xt.row(S[i]);
+    for (int i = 0; i < nN; ++i) xN.row(i) = Xt.row(N[i]);
+    const Eigen::MatrixXd GSB = G.block(0, nS, nS, nN) * BN;
+    const Eigen::MatrixXd GBB = BN.transpose() * G.block(nS, nS, nN, nN) * BN;
+    Eigen::MatrixXd M(nS + nR, nS + nR), b(nS + nR, 3);
+    M.topLeftCorner(nS, nS) = G.topLeftCorner(nS, nS);
+    M.topRightCorner(nS, nR) = GSB;
+    M.bottomLeftCorner(nR, nS) = GSB.transpose();
+    M.bottomRightCorner(nR, nR) = GBB - LR;
+    for (int i = 0; i < nS; ++i) b.row(i) = X.row(S[i]) - xS.row(i);
+    b.bottomRows(nR) = -(WRc + BN.transpose() * xN);
+    const Eigen::MatrixXd sol = M.fullPivLu().solve(b);
+    if (!sol.allFinite()) return false;
     Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nv, 3), D(nv, 3);
-    for (int i = 0; i < m; ++i) E.row(S[i]) = lambda.row(i);
+    for (int i = 0; i < nS; ++i) E.row(S[i]) = sol.row(i);
+    const Eigen::MatrixXd tauN = BN * sol.bottomRows(nR);
+    for (int i = 0; i < nN; ++i) E.row(N[i]) += tauN.row(i);
     system->solve(E.data(), 3, D.data());
     *F = Xt + D;
+    for (int i = 0; i < nR; ++i) F->row(R[i]) = sol.row(nS + i);
     for (int v = 0; v < nv; ++v)  // the constrained rows exactly
       if (constrained[v]) F->row(v) = X.row(v);
-    return true;
+    // Accepted when every free row's Laplacian residual is tiny (relative to its diagonal).
+    double worst = 0;
+    for (int i = 0; i < nv; ++i) {
+      if (constrained[i]) continue;
+      Eigen::RowVector3d res = Eigen::RowVector3d::Zero();
+      for (int k = outer[i]; k < outer[i + 1]; ++k) res += val[k] * F->row(inner[k]);
+      double diag = 0;
+      for (int k = outer[i]; k < outer[i + 1]; ++k)
+        if (inner[k] == i) diag = val[k];
+      const double scale = std::max(diag, 1e-300) * std::max(1.0, F->row(i).cwiseAbs().maxCoeff());
+      worst = std::max(worst, res.cwiseAbs().maxCoeff() / scale);
+      if (!std::isfinite(worst)) return false;
+    }
+    return worst <= kUpdateTolerance;
   }
 };
 

@@ -145,8 +145,9 @@ TEST(FeatureLineField, SolverReuseMatchesOneShot) {
 }
 
 TEST(FeatureLineField, LineAddedToTheValleysIsAnExactUpdate) {
-  // A base valley set, then hand-drawn lines added to it (one crossing the base, one apart) and
-  // removed again: each field from the base's factorization equals a global solve.
+  // A base valley set, then hand-drawn lines added to it (one crossing the base: some of its fixed
+  // vertices are freed, one apart) and removed again: each field from the base's factorization
+  // equals a global solve.
   auto g = test::grooved_plate(60);
   Topology t = build_topology(g.mesh);
   FeatureLineFieldSolver solver(g.mesh, t);
@@ -159,11 +160,9 @@ TEST(FeatureLineField, LineAddedToTheValleysIsAnExactUpdate) {
     if (std::abs(y - 0.5) < 0.012 && x > 0.2 && x < 0.6) crossing[tri] = 1;
     if (std::abs(x - y) < 0.01 && x > 0.6 && x < 0.9) apart[tri] = 1;
   }
-  for (const auto& v : {apart, base, crossing}) {
+  for (const auto& v : {apart, base, crossing, apart, base}) {
     FeatureLineField a = solver.solve(v, true), b = feature_line_field(g.mesh, t, v);
-    if (v != crossing) {
-      EXPECT_TRUE(a.updated);  // (crossing may free a fixed vertex: then a factorization)
-    }
+    EXPECT_TRUE(a.updated);
     ASSERT_EQ(a.boundary, b.boundary);
     double worst = 0;
     for (int i = 0; i < g.mesh.num_vertices(); ++i) worst = std::max(worst, (a.field[i] - b.field[i]).norm());

@@ -62,13 +62,13 @@ class FeatureLineFieldSolver {
   FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept;
   FeatureLineFieldSolver& operator=(FeatureLineFieldSolver&&) noexcept;
 
-  /// allow_update: when the valley set only adds fixed vertices to those of the last global
-  /// solve (a hand-drawn feature line drawn after the detected valleys; changed directions on
-  /// fixed vertices are fine), the field comes from that solve's factorization by a capacitance
-  /// system over the new fixed vertices (two triangular solves of 3 columns and one of the
-  /// forward solves restricted to their elimination-tree paths: no refactorization), equal to the
-  /// global solve up to rounding. Else — and always with allow_update = false — a numeric
-  /// factorization, which becomes the base of later updates.
+  /// allow_update: the field comes from the last global solve's factorization by a capacitance
+  /// system over the vertices whose fixed state changed (a hand-drawn feature line added to or
+  /// removed from the detected valleys; changed directions on fixed vertices cost nothing): two
+  /// triangular solves of 3 columns and forward solves restricted to elimination-tree paths, no
+  /// refactorization, equal to the global solve up to rounding (checked by the residual). Else
+  /// (too many changed vertices, a failed check) — and always with allow_update = false — a
+  /// numeric factorization, which becomes the base of later updates.
   FeatureLineField solve(const std::vector<char>& valley_triangles, bool allow_update = false);
 
  private:
