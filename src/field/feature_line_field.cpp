@@ -9,12 +9,14 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 
 #include "../geometry/checks.h"
 #include "../numerics/edge_scale.h"
 #include "../numerics/sparse_cholesky.h"
+#include "../numerics/supernodal.h"
 #include "polychrome/error.h"
 #include "polychrome/geometry/cotan_laplacian.h"
 
@@ -31,6 +33,13 @@ constexpr double kNegligibleWeight = 1e-8;
 /// (q on the marked edge's line), and a vertex's summed direction when below kMinDirection.
 constexpr double kCollinear = 1e-12;
 constexpr double kMinDirection = 1e-12;
+/// An update from the base factorization takes at most this many newly fixed vertices and
+/// neighbours of released ones (a hand-drawn line at 400K faces: ~100-300) and a forward solve
+/// of at most this many doubles.
+constexpr int kMaxUpdateRows = 1500;
+constexpr size_t kMaxUpdateValues = size_t(16) << 20;
+/// An update is accepted when every free row's residual, relative to its diagonal, is below this.
+constexpr double kUpdateTolerance = 1e-9;
 
 }  // namespace
 
@@ -42,6 +51,169 @@ struct FeatureLineFieldSolver::Impl {
   Eigen::SparseMatrix<double> L;           // full Laplacian, its pattern reused for every system
   std::unique_ptr<numerics::SparseCholesky> system;  // the upper triangle of L's pattern, analyzed
   std::vector<int> source;                 // per entry of the system: its index in L's storage
+  // The base: the constraints the factor holds (the last global solve) and their values.
+  bool has_base = false;
+  std::vector<char> base_constrained;
+  Eigen::MatrixXd base_values;  // #V × 3, the fixed values (0 elsewhere)
+  numerics::Supernodes supernodes;
+
+  /// B = −L_fc X_c on free rows, X_c on constrained ones (X: values on `constrained`, the rest
+  /// ignored).
+  Eigen::MatrixXd rhs(const std::vector<char>& constrained, const Eigen::MatrixXd& X) const {
+    const int nv = static_cast<int>(constrained.size());
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nv, 3);
+    const int* outer = L.outerIndexPtr();
+    const int* inner = L.innerIndexPtr();
+    const double* val = L.valuePtr();
+    for (int j = 0; j < nv; ++j) {
+      if (!constrained[j]) continue;
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
+        const int i = inner[k];
+        if (i != j && !constrained[i]) B.row(i) -= val[k] * X.row(j);
+      }
+    }
+    for (int v = 0; v < nv; ++v)
+      if (constrained[v]) B.row(v) = X.row(v);
+    return B;
+  }
+
+  /// A = L with constrained rows/columns replaced by the identity, factorized (the new base), F = A⁻¹ B.
+  Eigen::MatrixXd global(const std::vector<char>& constrained, const Eigen::MatrixXd& X) {
+    const int nv = static_cast<int>(constrained.size());
+    has_base = false;
+    const Eigen::MatrixXd B = rhs(constrained, X);
+    {
+      Eigen::SparseMatrix<double> A = L;  // explicit zeros keep the pattern
+      const int* outer = A.outerIndexPtr();
+      const int* inner = A.innerIndexPtr();
+      double* val = A.valuePtr();
+      for (int j = 0; j < nv; ++j)
+        for (int k = outer[j]; k < outer[j + 1]; ++k) {
+          const int i = inner[k];
+          if (i == j) {
+            if (constrained[j]) val[k] = 1.0;
+          } else if (constrained[i] || constrained[j]) {
+            val[k] = 0.0;
+          }
+        }
+      double* Ax = system->values();
+      for (size_t p = 0; p < source.size(); ++p) Ax[p] = val[source[p]];
+    }
+    system->factorize("the Laplace system of the feature-line field");
+    supernodes.build(system->factor());
+    Eigen::MatrixXd F(nv, 3);
+    system->solve(B.data(), 3, F.data());
+    base_constrained = constrained;
+    base_values = X;
+    for (int v = 0; v < nv; ++v)
+      if (!constrained[v]) base_values.row(v).setZero();
+    has_base = true;
+    return F;
+  }
+
+  /// F from the base factorization (A0, constraint set C0) for the constraint set C1 (label_
+  /// propagation.cpp's capacitance update, with w_ij = −L_ij): S = C1 \ C0 become free sources λ
+  /// with F_S = X_S, R = C0 \ C1 identity rows with values τ that make their Laplacian rows hold,
+  /// N = the free neighbours of R. With x̃ = A0⁻¹ y (the base's pattern, the new values on C0 ∩ C1,
+  /// 0 on R), F = x̃ + A0⁻¹ (E_S λ + E_N B_N τ) + E_R τ, where (λ, τ) solve an (|S|+|R|)² system
+  /// built from G = Zᵀ Z, Z = L⁻¹ P [E_S E_N] on the elimination-tree paths of S ∪ N: exact, no
+  /// refactorization. False (nothing done) without a base or when S ∪ N is too large.
+  bool update(const std::vector<char>& constrained, const Eigen::MatrixXd& X, Eigen::MatrixXd* F) {
+    if (!has_base) return false;
+    const int nv = static_cast<int>(constrained.size());
+    std::vector<int> S, R, N;
+    std::vector<int> idx(nv, -1);
+    for (int v = 0; v < nv; ++v) {
+      if (constrained[v] && !base_constrained[v]) idx[v] = static_cast<int>(S.size()), S.push_back(v);
+      if (base_constrained[v] && !constrained[v]) idx[v] = static_cast<int>(R.size()), R.push_back(v);
+    }
+    const int* outer = L.outerIndexPtr();
+    const int* inner = L.innerIndexPtr();
+    const double* val = L.valuePtr();
+    auto free_both = [&](int j) { return !constrained[j] && !base_constrained[j]; };
+    for (int r : R)
+      for (int k = outer[r]; k < outer[r + 1]; ++k) {
+        const int j = inner[k];
+        if (j != r && free_both(j) && idx[j] < 0) idx[j] = static_cast<int>(N.size()), N.push_back(j);
+      }
+    const int nS = static_cast<int>(S.size()), nR = static_cast<int>(R.size()), nN = static_cast<int>(N.size());
+    if (nS + nN > kMaxUpdateRows || nR > kMaxUpdateRows) return false;
+    const std::vector<int>& iperm = system->inverse_ordering();
+    Eigen::MatrixXd X0 = X;  // the new values on C0 ∩ C1; 0 on S (free in A0) and on R
+    for (int v = 0; v < nv; ++v)
+      if (!(constrained[v] && base_constrained[v])) X0.row(v).setZero();
+    const Eigen::MatrixXd y = rhs(base_constrained, X0);
+    Eigen::MatrixXd Xt(nv, 3);
+    system->solve(y.data(), 3, Xt.data());
+    if (nS + nR == 0) {
+      *F = std::move(Xt);
+      return true;
+    }
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(nS + nN, nS + nN);
+    if (nS + nN > 0) {
+      std::vector<std::vector<std::pair<int, double>>> cols;
+      cols.reserve(nS + nN);
+      for (int v : S) cols.push_back({{iperm[v], 1.0}});
+      for (int v : N) cols.push_back({{iperm[v], 1.0}});
+      numerics::PathSolve ps;
+      if (!ps.run(supernodes, cols, kMaxUpdateValues, 1e300)) return false;
+      std::vector<int> rows;
+      Eigen::MatrixXd Z;
+      ps.gather(supernodes, &rows, &Z);
+      G.selfadjointView<Eigen::Upper>().rankUpdate(Z.transpose());
+      G.triangularView<Eigen::StrictlyLower>() = G.transpose();
+    }
+    Eigen::MatrixXd BN = Eigen::MatrixXd::Zero(nN, nR), LR = Eigen::MatrixXd::Zero(nR, nR), WRc = Eigen::MatrixXd::Zero(nR, 3);
+    for (int r : R)
+      for (int k = outer[r]; k < outer[r + 1]; ++k) {
+        const int j = inner[k];
+        if (j == r) {
+          LR(idx[r], idx[r]) += val[k];
+          continue;
+        }
+        const double w = -val[k];
+        if (base_constrained[j] && !constrained[j]) LR(idx[r], idx[j]) -= w;  // j ∈ R
+        else if (constrained[j]) WRc.row(idx[r]) += w * X.row(j);
+        else BN(idx[j], idx[r]) = w;  // j ∈ N
+      }
+    Eigen::MatrixXd xS(nS, 3), xN(nN, 3);
+    for (int i = 0; i < nS; ++i) xS.row(i) = Xt.row(S[i]);
+    for (int i = 0; i < nN; ++i) xN.row(i) = Xt.row(N[i]);
+    const Eigen::MatrixXd GSB = G.block(0, nS, nS, nN) * BN;
+    const Eigen::MatrixXd GBB = BN.transpose() * G.block(nS, nS, nN, nN) * BN;
+    Eigen::MatrixXd M(nS + nR, nS + nR), b(nS + nR, 3);
+    M.topLeftCorner(nS, nS) = G.topLeftCorner(nS, nS);
+    M.topRightCorner(nS, nR) = GSB;
+    M.bottomLeftCorner(nR, nS) = GSB.transpose();
+    M.bottomRightCorner(nR, nR) = GBB - LR;
+    for (int i = 0; i < nS; ++i) b.row(i) = X.row(S[i]) - xS.row(i);
+    b.bottomRows(nR) = -(WRc + BN.transpose() * xN);
+    const Eigen::MatrixXd sol = M.fullPivLu().solve(b);
+    if (!sol.allFinite()) return false;
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nv, 3), D(nv, 3);
+    for (int i = 0; i < nS; ++i) E.row(S[i]) = sol.row(i);
+    const Eigen::MatrixXd tauN = BN * sol.bottomRows(nR);
+    for (int i = 0; i < nN; ++i) E.row(N[i]) += tauN.row(i);
+    system->solve(E.data(), 3, D.data());
+    *F = Xt + D;
+    for (int i = 0; i < nR; ++i) F->row(R[i]) = sol.row(nS + i);
+    for (int v = 0; v < nv; ++v)  // the constrained rows exactly
+      if (constrained[v]) F->row(v) = X.row(v);
+    // Accepted when every free row's Laplacian residual is tiny (relative to its diagonal).
+    double worst = 0;
+    for (int i = 0; i < nv; ++i) {
+      if (constrained[i]) continue;
+      Eigen::RowVector3d res = Eigen::RowVector3d::Zero();
+      for (int k = outer[i]; k < outer[i + 1]; ++k) res += val[k] * F->row(inner[k]);
+      double diag = 0;
+      for (int k = outer[i]; k < outer[i + 1]; ++k)
+        if (inner[k] == i) diag = val[k];
+      const double scale = std::max(diag, 1e-300) * std::max(1.0, F->row(i).cwiseAbs().maxCoeff());
+      worst = std::max(worst, res.cwiseAbs().maxCoeff() / scale);
+      if (!std::isfinite(worst)) return false;
+    }
+    return worst <= kUpdateTolerance;
+  }
 };
 
 FeatureLineFieldSolver::FeatureLineFieldSolver(const Mesh& mesh, const Topology& topo, const FieldOptions& o,
@@ -82,7 +254,7 @@ FeatureLineFieldSolver::~FeatureLineFieldSolver() = default;
 FeatureLineFieldSolver::FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept = default;
 FeatureLineFieldSolver& FeatureLineFieldSolver::operator=(FeatureLineFieldSolver&&) noexcept = default;
 
-FeatureLineField FeatureLineFieldSolver::solve(const std::vector<char>& valley) {
+FeatureLineField FeatureLineFieldSolver::solve(const std::vector<char>& valley, bool allow_update) {
   const Mesh& mesh = *impl_->mesh;
   const Topology& topo = *impl_->topo;
   const int nv = mesh.num_vertices(), nt = mesh.num_triangles();
@@ -150,34 +322,10 @@ FeatureLineField FeatureLineFieldSolver::solve(const std::vector<char>& valley) 
   for (int v = 0; v < nv; ++v)
     if (!comp_has_fixed[comp[v]]) constrained[v] = 1;
 
-  // A = L with constrained rows/columns replaced by the identity; B = −L_fc X_c, or X_c.
-  Eigen::SparseMatrix<double> A = impl_->L;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nv, 3);
-  {
-    const int* outer = A.outerIndexPtr();
-    const int* inner = A.innerIndexPtr();
-    double* val = A.valuePtr();
-    for (int j = 0; j < nv; ++j) {
-      for (int k = outer[j]; k < outer[j + 1]; ++k) {
-        const int i = inner[k];
-        if (i == j) {
-          if (constrained[j]) val[k] = 1.0;
-          continue;
-        }
-        if (constrained[j] && !constrained[i]) B.row(i) -= val[k] * X.row(j);
-        if (constrained[i] || constrained[j]) val[k] = 0.0;  // explicit zeros keep the pattern
-      }
-    }
-    for (int v = 0; v < nv; ++v)
-      if (constrained[v]) B.row(v) = X.row(v);
-  }
   Impl& s = *impl_;
-  double* Ax = s.system->values();
-  const double* val = A.valuePtr();
-  for (size_t p = 0; p < s.source.size(); ++p) Ax[p] = val[s.source[p]];
-  s.system->factorize("the Laplace system of the feature-line field");
-  Eigen::MatrixXd F(nv, 3);
-  s.system->solve(B.data(), 3, F.data());
+  Eigen::MatrixXd F;
+  out.updated = allow_update && s.update(constrained, X, &F);
+  if (!out.updated) F = s.global(constrained, X);
   if (!F.allFinite()) throw SolverError(std::string(kWhere) + ": the Laplace solve gave non-finite values");
 
   const double min_norm = impl_->options.min_norm;

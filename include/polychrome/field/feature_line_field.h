@@ -27,6 +27,7 @@ struct FeatureLineField {
   std::vector<char> boundary;  ///< #V 1 for the vertices with a prescribed direction (Dirichlet values)
   int fixed_vertices = 0;      ///< count of boundary
   int black_vertices = 0;      ///< marked vertices on no surrounding face (left free, Fig. 5's black)
+  bool updated = false;        ///< FeatureLineFieldSolver::solve: from the last factorization (no refactorization)
 };
 
 /// Sec. 4.2. The vertices of the valley triangles are marked; a surrounding face has exactly two
@@ -61,7 +62,14 @@ class FeatureLineFieldSolver {
   FeatureLineFieldSolver(FeatureLineFieldSolver&&) noexcept;
   FeatureLineFieldSolver& operator=(FeatureLineFieldSolver&&) noexcept;
 
-  FeatureLineField solve(const std::vector<char>& valley_triangles);
+  /// allow_update: the field comes from the last global solve's factorization by a capacitance
+  /// system over the vertices whose fixed state changed (a hand-drawn feature line added to or
+  /// removed from the detected valleys; changed directions on fixed vertices cost nothing): two
+  /// triangular solves of 3 columns and forward solves restricted to elimination-tree paths, no
+  /// refactorization, equal to the global solve up to rounding (checked by the residual). Else
+  /// (too many changed vertices, a failed check) — and always with allow_update = false — a
+  /// numeric factorization, which becomes the base of later updates.
+  FeatureLineField solve(const std::vector<char>& valley_triangles, bool allow_update = false);
 
  private:
   struct Impl;
