@@ -34,6 +34,7 @@ find_package(nanoflann REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(ZLIB REQUIRED)  # the 3MF writer's zip (deflate, crc32)
+find_package(meshoptimizer REQUIRED CONFIG)  # src/multires: the proxy's simplification
 
 # Debian's SuiteSparse 5.12 ships no CMake config: find CHOLMOD and UMFPACK by hand.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -73,7 +74,7 @@ target_link_libraries(polychrome_core
   # sanitizer runtime everywhere), never the installed target.
   PUBLIC Eigen3::Eigen $<BUILD_INTERFACE:polychrome_flags>
   PRIVATE $<BUILD_INTERFACE:polychrome_suitesparse>
-          nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads ZLIB::ZLIB
+          nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads ZLIB::ZLIB meshoptimizer::meshoptimizer
   # In the installed package SuiteSparse comes from polychromeConfig.cmake's own search.
   INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:polychrome::suitesparse>>)
 target_compile_definitions(polychrome_core PUBLIC EIGEN_MPL2_ONLY)

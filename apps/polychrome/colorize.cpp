@@ -3,6 +3,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -13,6 +15,8 @@
 #include "polychrome/io/write_3mf.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/memory_budget.h"
+#include "polychrome/multires/proxy_budget.h"
+#include "polychrome/multires/proxy_colorizer.h"
 #include "polychrome/propagation/colorizer.h"
 #include "polychrome/propagation/preprocess_cache.h"
 #include "polychrome/regions/crisp_borders.h"
@@ -31,7 +35,26 @@ struct ColorizeArgs {
   bool no_cache = false;
   std::string cache_dir;
   std::string weights = "global";
+  std::string proxy = "auto";  // auto | off | a face count
+  bool no_band = false;
 };
+
+/// --proxy: 0 for the full-resolution path, else the proxy's face count.
+int proxy_faces(const std::string& arg, const Mesh& mesh, const std::string& mesh_path) {
+  if (arg == "off") {
+    check_memory_budget(mesh, mesh_path);
+    return 0;
+  }
+  if (arg == "auto") {
+    const int f = auto_proxy_faces(mesh, available_memory_bytes());
+    if (f > 0)
+      warn(std::to_string(mesh.num_faces()) + " faces do not fit in memory at full resolution: solving on a proxy of " +
+           std::to_string(f) + " faces, borders re-solved at full resolution (--proxy; README, \"The proxy path\")");
+    return f;
+  }
+  const double x = std::stod(arg);  // checked by the option's validator
+  return x < 1 ? std::max(1, static_cast<int>(x * mesh.num_faces())) : static_cast<int>(x);
+}
 
 std::string lower_extension(const std::string& path) {
   std::string e = fs::path(path).extension().string();
@@ -47,7 +70,7 @@ int run_colorize(const ColorizeArgs& a) {
   ReadOptions ro;
   ro.max_memory_bytes = available_memory_bytes();
   Mesh mesh = read_mesh(mesh_path, ro);
-  check_memory_budget(mesh, mesh_path);
+  const int proxy_target = proxy_faces(a.proxy, mesh, mesh_path);
   Scribbles scribbles = read_scribbles(scribble_path);
   validate_scribbles(scribbles, mesh, scribble_path);
   if (scribbles.strokes.empty()) throw InputError(scribble_path, "strokes", "no strokes: nothing to propagate");
@@ -67,15 +90,35 @@ int run_colorize(const ColorizeArgs& a) {
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
   CacheOptions cache;
-  cache.enabled = !a.no_cache;
+  cache.enabled = !a.no_cache && proxy_target == 0;  // the proxy path is not cached
   cache.dir = a.cache_dir;
   CacheOutcome outcome;
-  Colorizer colorizer = open_colorizer(mesh, opt, cache, &outcome);
-  if (cache.enabled && !outcome.hit && !outcome.stored) warn("preprocessing cache not written: " + outcome.note);
+  std::optional<Colorizer> colorizer;
+  std::unique_ptr<ProxyColorizer> proxied;
+  if (proxy_target == 0) {
+    colorizer.emplace(open_colorizer(mesh, opt, cache, &outcome));
+    if (cache.enabled && !outcome.hit && !outcome.stored) warn("preprocessing cache not written: " + outcome.note);
+  } else {
+    ProxyPathOptions po;
+    po.simplification.target_faces = proxy_target;
+    proxied = std::make_unique<ProxyColorizer>(mesh, opt, po);
+  }
   const double preprocess_seconds = std::chrono::duration<double>(clock::now() - t0).count();
-  Coloring result = colorizer.colorize(scribbles);
-  Constraints constraints =
-      scribble_constraints(colorizer.mesh(), colorizer.topology(), colorizer.locator(), scribbles);
+  Coloring result;
+  Constraints constraints;
+  if (colorizer) {
+    result = colorizer->colorize(scribbles);
+    constraints = scribble_constraints(colorizer->mesh(), colorizer->topology(), colorizer->locator(), scribbles);
+  } else {
+    result = proxied->solve(scribbles);
+    const double transferred_seconds = result.solve_seconds;
+    if (!a.no_band) {
+      result = proxied->refine();
+      result.solve_seconds += transferred_seconds;
+    }
+    constraints = proxied->constraints();
+  }
+  const LabelProbabilities& probabilities = colorizer ? colorizer->last_probabilities() : proxied->probabilities();
 
   if (result.uncolored_vertices > 0)
     warn(std::to_string(result.uncolored_vertices) +
@@ -87,7 +130,7 @@ int run_colorize(const ColorizeArgs& a) {
   std::vector<Vec3> crisp_colors;
   std::vector<int> crisp_vertex_labels;
   if (a.crisp) {
-    crisp = crisp_borders(mesh, colorizer.last_probabilities());
+    crisp = crisp_borders(mesh, probabilities);
     crisp_colors = crisp_vertex_colors(crisp, constraints.label_rgb, result.vertex_colors);
     const int K = crisp.num_labels;
     crisp_vertex_labels = result.vertex_labels;
@@ -134,7 +177,7 @@ int run_colorize(const ColorizeArgs& a) {
       written.push_back(a.face_sources);
     }
     if (!a.report.empty()) {
-      const PreprocessTimings& t = colorizer.timings();
+      const PreprocessTimings& t = colorizer ? colorizer->timings() : proxied->proxy_colorizer().timings();
       nlohmann::json r = {
           {"mesh", mesh_path},
           {"scribbles", scribble_path},
@@ -164,6 +207,28 @@ int run_colorize(const ColorizeArgs& a) {
             {"field", t.field},
             {"weights", t.weights},
             {"factorization", t.factor}}}};
+      if (proxied) {
+        const ProxyTimings& pt = proxied->timings();
+        const BandStats& b = proxied->band_stats();
+        r["proxy"] = {{"faces", proxied->proxy().mesh.num_faces()},
+                      {"vertices", proxied->proxy().mesh.num_vertices()},
+                      {"restored_components", proxied->proxy().restored_components},
+                      {"band", !a.no_band},
+                      {"band_vertices", b.band_vertices},
+                      {"band_context_triangles", b.context_triangles},
+                      {"band_rings", b.rings},
+                      {"seconds",
+                       {{"simplify", pt.simplify},
+                        {"preprocess", pt.preprocess},
+                        {"transfer_map", pt.transfer_map},
+                        {"constraints", pt.constraints},
+                        {"proxy_solve", pt.proxy_solve},
+                        {"transfer", pt.transfer},
+                        {"band_preprocess", pt.band_preprocess},
+                        {"band_solve", pt.band_solve}}}};
+      } else {
+        r["proxy"] = nullptr;
+      }
       atomic_write(a.report, [&](std::ostream& os) { os << r.dump(2) << "\n"; });
       written.push_back(a.report);
     }
@@ -215,6 +280,17 @@ Register reg{{"colorize",
                                "How similarities become weights: 'global' (default, measured best) or 'literal' "
                                "(Eq. 4 as printed)")
                     ->check(CLI::IsMember({"global", "literal"}));
+                sub.add_option("--proxy", a->proxy,
+                               "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "
+                               "the full-resolution preprocessing would not fit in the available memory; 'off' never "
+                               "(such a mesh is refused); a face count (or a fraction below 1 of the input's faces) takes it with a "
+                               "proxy of that many faces "
+                               "(simplified with meshoptimizer; preprocessing and propagation run on the proxy, the "
+                               "result is transferred to every input vertex, then a band around the region borders is "
+                               "re-solved at full resolution). Outputs keep the input's vertices and faces")
+                    ->check(CLI::IsMember({"auto", "off"}) | CLI::Range(1e-6, 2e9));
+                sub.add_flag("--no-band", a->no_band,
+                             "With the proxy path: skip the full-resolution band solve (the proxy result, transferred)");
                 sub.add_flag("--no-cache", a->no_cache,
                              "Neither read nor write the preprocessing cache (see `polychrome preprocess`)");
                 sub.add_option("--cache-dir", a->cache_dir, "Preprocessing cache folder (default: see preprocess --help)");

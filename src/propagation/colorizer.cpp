@@ -404,6 +404,7 @@ const std::vector<double>& Colorizer::similarity() const { return impl_->similar
 const std::vector<double>& Colorizer::penalty() const { return impl_->penalty; }
 const std::vector<char>& Colorizer::valley_triangles() const { return impl_->valleys; }
 const std::vector<Vec3>& Colorizer::field() const { return impl_->field; }
+const PropagationWeights& Colorizer::weights(Method m) const { return impl_->weights_for(m); }
 
 // ---------------------------------------------------------------- preprocessed state
 //

@@ -84,6 +84,8 @@ class Colorizer {
   const std::vector<double>& penalty() const;          ///< #E P_ij (Eq. 7); zeros for Basic
   const std::vector<char>& valley_triangles() const;   ///< #T 1 where a valley passes (incl. feature lines)
   const std::vector<Vec3>& field() const;              ///< #V unit feature-line field F(v) (0 where undefined)
+  /// The propagation weights of method m (of topology()'s edges; empty for Full before it is computed).
+  const PropagationWeights& weights(Method m) const;
 
  private:
   Colorizer();

@@ -1,0 +1,259 @@
+// polychrome_bench_proxy — the multiresolution path (src/multires) on scan-sized meshes.
+//
+// Nefertiti midpoint-subdivided to 1.6M and 6.4M faces (25.6M with --huge), each in its own
+// child process: simplification to the proxy, the proxy's preprocessing, the transfer map, the
+// first solve with 10 strokes (proxy solve + transfer to every input vertex + colors), the band
+// re-solved at input resolution, then an added, undone and removed stroke through the proxy
+// (what the app's session does per stroke), and the peak memory of the whole run (the mesh
+// generation included: its resident size is printed too).
+//
+//   build/polychrome_bench_proxy                      1.6M and 6.4M rows, proxy of 400K faces
+//   build/polychrome_bench_proxy --only nefertiti-x64 --proxy-faces 200000
+//   build/polychrome_bench_proxy --huge --only nefertiti-x256   (25.6M faces; --proxy-faces 0: automatic)
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "polychrome/allocator.h"
+#include "polychrome/io/read_mesh.h"
+#include "polychrome/memory_budget.h"
+#include "polychrome/multires/proxy_budget.h"
+#include "polychrome/multires/proxy_colorizer.h"
+#include "polychrome/scribbles.h"
+#include "polychrome/topology.h"
+
+using namespace polychrome;
+namespace fs = std::filesystem;
+
+namespace {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+double rss_mib() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return resident * (sysconf(_SC_PAGESIZE) / 1048576.0);
+}
+
+/// 1 → 4 midpoint subdivision (as polychrome_bench's), without a full topology: an edge's
+/// midpoint is found through the lower endpoint's list of (higher endpoint, midpoint id).
+Mesh subdivide(const Mesh& m) {
+  const int nv = m.num_vertices();
+  std::vector<int> offset(nv + 1, 0);
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) ++offset[std::min(t[k], t[(k + 1) % 3]) + 1];
+  for (int v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+  std::vector<std::pair<int, int>> slot(offset[nv], {-1, -1});  // (other endpoint, midpoint)
+  std::vector<int> fill(offset.begin(), offset.end() - 1);
+  std::vector<Vec3> p = m.positions;
+  auto midpoint = [&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    for (int i = offset[a]; i < fill[a]; ++i)
+      if (slot[i].first == b) return slot[i].second;
+    const int id = static_cast<int>(p.size());
+    p.push_back(0.5 * (m.positions[a] + m.positions[b]));
+    slot[fill[a]++] = {b, id};
+    return id;
+  };
+  std::vector<Tri> t;
+  t.reserve(4 * m.triangles.size());
+  for (const Tri& a : m.triangles) {
+    if (a[0] == a[1] || a[1] == a[2] || a[0] == a[2]) continue;  // degenerate
+    const int m0 = midpoint(a[1], a[2]), m1 = midpoint(a[2], a[0]), m2 = midpoint(a[0], a[1]);
+    t.push_back({a[0], m2, m1});
+    t.push_back({a[1], m0, m2});
+    t.push_back({a[2], m1, m0});
+    t.push_back({m0, m1, m2});
+  }
+  return Mesh::from_triangles(std::move(p), std::move(t));
+}
+
+/// polychrome_bench's strokes: vertex paths of 5% of the diagonal from random seeds, 4 colors.
+Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"};
+  Scribbles s;
+  const double length = 0.05 * bounding_box_diagonal(m);
+  for (int k = 0; k < count; ++k) {
+    Stroke st;
+    st.color = colors[k % 4];
+    int v = std::uniform_int_distribution<int>(0, m.num_vertices() - 1)(rng);
+    Vec3 dir = Vec3::Random().normalized();
+    double walked = 0;
+    for (int step = 0; step < 10000 && walked < length; ++step) {
+      ScribblePoint p;
+      p.kind = ScribblePoint::Kind::Vertex;
+      p.vertex = v;
+      st.points.push_back(p);
+      int best = -1;
+      double best_dot = -1e30;
+      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
+        const int w = topo.ring_vertex[i];
+        const Vec3 d = m.positions[w] - m.positions[v];
+        const double len = d.norm();
+        if (len <= 0) continue;
+        const double dot = d.dot(dir) / len;
+        if (dot > best_dot) best_dot = dot, best = w;
+      }
+      if (best < 0) break;
+      walked += (m.positions[best] - m.positions[v]).norm();
+      v = best;
+    }
+    s.strokes.push_back(std::move(st));
+  }
+  return s;
+}
+
+struct Row {
+  int faces = 0, vertices = 0, proxy_faces = 0, band_vertices = 0, band_triangles = 0, rings = 0;
+  double generate = 0, mesh_rss = 0, simplify = 0, preprocess = 0, transfer_map = 0;
+  double first = 0, first_proxy = 0, first_transfer = 0, band_pre = 0, band_solve = 0;
+  double add = 0, add_proxy = 0, undo = 0, remove = 0, peak_mib = 0;
+};
+static_assert(std::is_trivially_copyable_v<Row>);
+
+Row measure(const std::string& path, int subdivisions, int proxy_faces) {
+  Row r;
+  double t0 = now();
+  Mesh mesh = read_mesh(path);
+  for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
+  r.generate = now() - t0;
+  r.mesh_rss = rss_mib();
+  r.faces = mesh.num_triangles();
+  r.vertices = mesh.num_vertices();
+  Constraints c10, c11, c10b;
+  {
+    const Topology topo = build_topology(mesh);
+    const SurfaceLocator loc(mesh);
+    Scribbles all = make_strokes(mesh, topo, 11, 7);
+    Scribbles ten = all, other = all;
+    ten.strokes.pop_back();
+    other.strokes.erase(other.strokes.begin());
+    c10 = scribble_constraints(mesh, topo, loc, ten);
+    c11 = scribble_constraints(mesh, topo, loc, all);
+    c10b = scribble_constraints(mesh, topo, loc, other);
+  }
+  ProxyPathOptions po;
+  po.simplification.target_faces = proxy_faces > 0 ? proxy_faces : auto_proxy_faces(mesh, available_memory_bytes(), 4);
+  if (po.simplification.target_faces <= 0) po.simplification.target_faces = 400000;
+  ProxyColorizer pc(mesh, {}, po);
+  const ProxyTimings& pt = pc.timings();
+  r.proxy_faces = pc.proxy().mesh.num_triangles();
+  r.simplify = pt.simplify;
+  r.preprocess = pt.preprocess;
+  r.transfer_map = pt.transfer_map;
+  t0 = now();
+  pc.solve(c10);
+  r.first = now() - t0;
+  r.first_proxy = pt.proxy_solve;
+  r.first_transfer = pt.transfer;
+  pc.refine();
+  r.band_pre = pt.band_preprocess;
+  r.band_solve = pt.band_solve;
+  r.band_vertices = pc.band_stats().band_vertices;
+  r.band_triangles = pc.band_stats().context_triangles;
+  r.rings = pc.band_stats().rings;
+  pc.proxy_colorizer().rebase();  // idle time after the first solve, as the server does
+  t0 = now();
+  pc.solve(c11);
+  r.add = now() - t0;
+  r.add_proxy = pt.proxy_solve;
+  t0 = now();
+  pc.solve(c10);
+  r.undo = now() - t0;
+  pc.solve(c11);
+  t0 = now();
+  pc.solve(c10b);
+  r.remove = now() - t0;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  keep_freed_memory();
+  bool huge = false;
+  std::string only;
+  int proxy_faces = 400000;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--huge")) huge = true;
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
+    else if (!std::strcmp(argv[i], "--proxy-faces") && i + 1 < argc) proxy_faces = std::atoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: polychrome_bench_proxy [--only NAME] [--proxy-faces N (0: automatic)] [--huge]\n");
+      return 2;
+    }
+  }
+  const fs::path data = fs::path(POLYCHROME_SHARED_DIR) / "data" / "meshes";
+  if (!fs::exists(data)) {
+    std::printf("../shared/data/meshes is absent: skipping the benchmark\n");
+    return 0;
+  }
+  struct Case {
+    const char* name;
+    int subdiv;
+    bool huge;
+  };
+  const Case cases[] = {{"nefertiti-x16", 2, false}, {"nefertiti-x64", 3, false}, {"nefertiti-x256", 4, true}};
+  std::printf("%-15s %9s %8s | %6s %6s | %8s %6s %6s %6s | %6s %6s %6s | %7s %6s %6s | %6s %6s %6s %6s | %6s\n", "mesh",
+              "faces", "verts", "gen", "genMiB", "proxy", "simpl", "prep", "map", "first", "proxy", "xfer", "band V", "bprep",
+              "bsolve", "add", "proxy", "undo", "rm", "peak");
+  std::printf("%-15s %9s %8s | %6s %6s | %8s %6s %6s %6s | %6s %6s %6s | %7s %6s %6s | %6s %6s %6s %6s | %6s\n", "", "", "",
+              "s", "MiB", "faces", "s", "s", "s", "s", "s", "s", "", "s", "s", "ms", "ms", "ms", "ms", "MiB");
+  for (const Case& k : cases) {
+    if (k.huge && !huge) continue;
+    if (!only.empty() && only != k.name) continue;
+    int pipefd[2];
+    if (pipe(pipefd) != 0) return 1;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      close(pipefd[0]);
+      Row r;
+      try {
+        r = measure((data / "nefertiti.obj").string(), k.subdiv, proxy_faces);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", k.name, e.what());
+        _exit(1);
+      }
+      if (write(pipefd[1], &r, sizeof(Row)) != static_cast<ssize_t>(sizeof(Row))) _exit(1);
+      _exit(0);
+    }
+    close(pipefd[1]);
+    Row r;
+    const ssize_t got = read(pipefd[0], &r, sizeof(Row));
+    close(pipefd[0]);
+    int status = 0;
+    struct rusage ru {};
+    wait4(pid, &status, 0, &ru);
+    if (got != static_cast<ssize_t>(sizeof(Row)) || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::printf("%-15s failed\n", k.name);
+      continue;
+    }
+    r.peak_mib = ru.ru_maxrss / 1024.0;
+    std::printf("%-15s %9d %8d | %6.1f %6.0f | %8d %6.1f %6.1f %6.1f | %6.2f %6.2f %6.2f | %7d %6.1f %6.2f | %6.1f %6.1f %6.1f %6.1f | %6.0f\n",
+                k.name, r.faces, r.vertices, r.generate, r.mesh_rss, r.proxy_faces, r.simplify, r.preprocess, r.transfer_map,
+                r.first, r.first_proxy, r.first_transfer, r.band_vertices, r.band_pre, r.band_solve, 1000 * r.add,
+                1000 * r.add_proxy, 1000 * r.undo, 1000 * r.remove, r.peak_mib);
+    std::fflush(stdout);
+  }
+  std::printf(
+      "\ngen: reading + subdividing the mesh, genMiB its resident size; proxy: the proxy's triangles; simpl: meshopt_simplify\n"
+      "(+ components); prep: the proxy's preprocessing; map: the transfer map (closest proxy point of every vertex); first:\n"
+      "the first solve with 10 strokes (proxy solve + transfer + colors at input resolution), proxy and xfer its parts;\n"
+      "band V: vertices re-solved at input resolution, bprep the band sub-mesh's preprocessing, bsolve its solve; add:\n"
+      "one more stroke through the proxy (proxy: the proxy solve in it), undo: remove it again, rm: remove another\n"
+      "stroke; peak: the whole run's peak resident memory (generation included).\n");
+  return 0;
+}

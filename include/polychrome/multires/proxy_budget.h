@@ -1,0 +1,25 @@
+// polychrome — when the multiresolution path is taken, and at what proxy size.
+#pragma once
+
+#include <cstddef>
+
+#include "polychrome/mesh.h"
+
+namespace polychrome {
+
+struct ProxyBudgetOptions {
+  /// The largest proxy chosen automatically (preprocessing time grows with it: README, "Speed").
+  int max_faces = 1600000;
+  /// Input-resolution memory of the proxy path per triangle: the mesh, its topology and surface
+  /// locator (stroke location), the transfer map and a few #V × K probability arrays.
+  double bytes_per_triangle = 400.0;
+  /// ... and of the band's sub-mesh pipeline, as a fraction of the full pipeline's estimate.
+  double band_fraction = 0.15;
+};
+
+/// 0 when the full-resolution pipeline fits in `available` bytes (estimated_pipeline_bytes);
+/// else the triangle count of the largest proxy (≤ max_faces) whose pipeline fits beside the
+/// input-resolution part. At least 1000 (below that a proxy is no use: the caller tries anyway).
+int auto_proxy_faces(const Mesh& mesh, size_t available, int labels = 8, const ProxyBudgetOptions& options = {});
+
+}  // namespace polychrome

@@ -1,0 +1,71 @@
+// polychrome — the multiresolution path as one session: preprocess and solve on a proxy
+// (proxy_simplification.h), transfer to the input mesh (probability_transfer.h), re-solve a
+// band around the borders at input resolution (band_refinement.h).
+//
+//   ProxyColorizer c(mesh, options, proxy_options);   // simplification + preprocessing of the proxy
+//   Coloring quick = c.solve(scribbles);              // strokes on the input mesh; proxy result, transferred
+//   Coloring sharp = c.refine();                      // the band re-solved at input resolution
+//
+// The strokes, given on the input mesh, become input-vertex constraints (scribble_constraints)
+// and those become proxy constraints (proxy_constraints); hand-drawn feature lines are located
+// on the proxy. One thread at a time.
+#pragma once
+
+#include <memory>
+
+#include "polychrome/multires/band_refinement.h"
+#include "polychrome/multires/probability_transfer.h"
+#include "polychrome/multires/proxy_simplification.h"
+#include "polychrome/propagation/colorizer.h"
+
+namespace polychrome {
+
+struct ProxyPathOptions {
+  ProxyOptions simplification;
+  BandOptions band;
+};
+
+struct ProxyTimings {
+  double simplify = 0, preprocess = 0, transfer_map = 0;  ///< once
+  double constraints = 0, proxy_solve = 0, transfer = 0;  ///< last solve()
+  double band_preprocess = 0, band_solve = 0;             ///< last refine()
+};
+
+class ProxyColorizer {
+ public:
+  ProxyColorizer(const Mesh& mesh, const ColorizerOptions& options = {}, const ProxyPathOptions& proxy = {});
+  ~ProxyColorizer();
+  ProxyColorizer(ProxyColorizer&&) noexcept;
+  ProxyColorizer& operator=(ProxyColorizer&&) noexcept;
+
+  /// Strokes on the input mesh → the proxy solve, transferred to every input vertex.
+  Coloring solve(const Scribbles& scribbles);
+  /// The same from constraints on the input mesh (no feature lines).
+  Coloring solve(const Constraints& constraints);
+  /// The last solve with the band around its borders re-solved at input resolution.
+  Coloring refine();
+  /// solve() then refine().
+  Coloring colorize(const Scribbles& scribbles);
+
+  const Mesh& mesh() const;
+  const Proxy& proxy() const;
+  Colorizer& proxy_colorizer();
+  const TransferMap& transfer_map() const;
+  const ProxyTimings& timings() const;
+  const BandStats& band_stats() const;
+  /// The last solve's probabilities at input resolution (transferred, or refined after refine()).
+  const LabelProbabilities& probabilities() const;
+  /// The last solve's constraints on the input mesh.
+  const Constraints& constraints() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Colors, labels and face labels of input-resolution probabilities (as Colorizer::solve makes
+/// them: colors mix the label colors by probability, labels are the leading probability, face
+/// labels the leading mean over the face's vertices).
+Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& constraints, const LabelProbabilities& lp);
+
+}  // namespace polychrome

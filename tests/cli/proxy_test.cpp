@@ -1,0 +1,94 @@
+// End-to-end runs of `polychrome colorize --proxy` on a real scan: the proxy path's labels
+// agree with the full-resolution solve on most of the area, and the output keeps the input's
+// vertices and faces.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "polychrome/io/read_mesh.h"
+#include "test_support.h"
+
+using namespace polychrome;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<int> read_ints(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<int> v;
+  int x;
+  while (in >> x) v.push_back(x);
+  return v;
+}
+
+double face_area(const Mesh& m, int f) {
+  double a = 0;
+  const int* v = &m.face_vertices[m.face_offsets[f]];
+  for (int k = 1; k + 1 < m.face_size(f); ++k)
+    a += 0.5 * (m.positions[v[k]] - m.positions[v[0]]).cross(m.positions[v[k + 1]] - m.positions[v[0]]).norm();
+  return a;
+}
+
+/// Six single-vertex strokes at the extremes of the bounding box (±x, ±y, ±z), six colors.
+std::string extreme_strokes(const Mesh& m) {
+  const char* colors[] = {"#ff0000", "#00ff00", "#0000ff", "#ffff00", "#00ffff", "#ff00ff"};
+  nlohmann::json strokes = nlohmann::json::array();
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign = -1; sign <= 1; sign += 2) {
+      int best = 0;
+      for (int v = 1; v < m.num_vertices(); ++v)
+        if (sign * m.positions[v][axis] > sign * m.positions[best][axis]) best = v;
+      strokes.push_back({{"color", colors[2 * axis + (sign > 0)]}, {"points", {{{"vertex", best}}}}});
+    }
+  return nlohmann::json{{"format", "polychrome-scribbles"}, {"version", 1}, {"strokes", strokes}}.dump();
+}
+
+}  // namespace
+
+TEST(CliProxy, LabelsAgreeWithTheFullSolveAndTheOutputKeepsTheInputOrder) {
+  const std::string path = test::shared_data("meshes/nefertiti.obj");
+  if (path.empty()) GTEST_SKIP() << "../shared/data/meshes/nefertiti.obj is absent";
+  const std::string dir = test::temp_dir();
+  const Mesh m = read_mesh(path);
+  test::write_text(dir + "/s.json", extreme_strokes(m));
+  std::string out;
+  const std::string base = test::binary() + " colorize -q '" + path + "' -s '" + dir + "/s.json' --no-cache ";
+  ASSERT_EQ(test::run(base + "--proxy off -o " + dir + "/full.ply --face-labels " + dir + "/full.seg", &out), 0) << out;
+  ASSERT_EQ(test::run(base + "--proxy 0.25 -o " + dir + "/proxy.ply --face-labels " + dir + "/proxy.seg --vertex-labels " +
+                          dir + "/proxy.vseg --report " + dir + "/r.json",
+                      &out),
+            0)
+      << out;
+  const nlohmann::json report = nlohmann::json::parse(test::read_text(dir + "/r.json"));
+  ASSERT_TRUE(report["proxy"].is_object());
+  EXPECT_LE(report["proxy"]["faces"].get<int>(), m.num_faces() / 3);
+  EXPECT_GT(report["proxy"]["band_vertices"].get<int>(), 0);
+
+  const std::vector<int> full = read_ints(dir + "/full.seg"), proxy = read_ints(dir + "/proxy.seg");
+  ASSERT_EQ(static_cast<int>(full.size()), m.num_faces());
+  ASSERT_EQ(static_cast<int>(proxy.size()), m.num_faces());
+  EXPECT_EQ(static_cast<int>(read_ints(dir + "/proxy.vseg").size()), m.num_vertices());
+  double agree = 0, total = 0;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const double a = face_area(m, f);
+    total += a;
+    if (full[f] == proxy[f]) agree += a;
+  }
+  EXPECT_GE(agree / total, 0.97) << "area agreement " << agree / total;
+
+  // The output mesh: the input's vertices (positions, order) and faces.
+  const Mesh o = read_mesh(dir + "/proxy.ply");
+  ASSERT_EQ(o.num_vertices(), m.num_vertices());
+  ASSERT_EQ(o.num_faces(), m.num_faces());
+  for (int v = 0; v < m.num_vertices(); ++v) ASSERT_LT((o.positions[v] - m.positions[v]).norm(), 1e-5) << "vertex " << v;
+  ASSERT_EQ(o.face_vertices, m.face_vertices);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+TEST(CliProxy, RejectsABadProxyValue) {
+  std::string out;
+  EXPECT_EQ(test::run(test::binary() + " colorize --proxy many -o /tmp/x.ply", &out), 2) << out;
+}
