@@ -15,7 +15,11 @@
 #include <cstdint>
 
 #include "polychrome/error.h"
+#include "polychrome/field/penalties.h"
+#include "polychrome/geometry/cotan_laplacian.h"
+#include "polychrome/geometry/edge_lengths.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/concavity_weights.h"
 
 namespace polychrome {
 
@@ -68,6 +72,37 @@ int auto_rings(const Mesh& mesh, int proxy_triangles, int rings) {
   return std::min(200, 2 + static_cast<int>(std::ceil(1.5 * std::sqrt(std::max(1.0, ratio)))));
 }
 
+/// The full method's weights (Colorizer: Eq. 8 and propagation_weights) from similarities s and a
+/// given field: P (Eq. 6-7), ŝ = s (1 − strength · P^power), the geometric factor of
+/// options.weights.geometric (× the concavity factor when on).
+PropagationWeights full_weights_with_field(const Mesh& sub, const Topology& topo, const std::vector<double>& s,
+                                           const std::vector<Vec3>& field, const ColorizerOptions& options) {
+  const double min_edge = min_edge_length(sub, topo);
+  const std::vector<double> P =
+      min_edge > 0 ? edge_penalties(sub, topo, field, 0.5 * min_edge) : std::vector<double>(topo.edges.size(), 0.0);
+  std::vector<double> shat(s.size());
+  for (size_t e = 0; e < s.size(); ++e) {
+    const double p = options.penalty_power == 1.0 ? P[e] : std::pow(P[e], options.penalty_power);
+    shat[e] = s[e] * (1.0 - options.penalty_strength * p);
+  }
+  std::vector<double> geometric;
+  if (options.weights.geometric == GeometricWeight::Cotan) {
+    CotanOptions co;
+    co.clamp_negative = true;
+    geometric = cotan_weights(sub, topo, co);
+  } else if (options.weights.geometric == GeometricWeight::InverseLength) {
+    geometric = edge_lengths(sub, topo);
+    for (double& l : geometric) l = l > 0 ? 1.0 / l : 0.0;
+  }
+  if (options.concavity.strength > 0) {
+    const std::vector<double> f = concavity_factors(sub, topo, options.concavity);
+    if (geometric.empty()) geometric.assign(f.size(), 1.0);
+    for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
+  }
+  return propagation_weights(topo, shat, options.weights, options.scale_from_unpenalized ? s : std::vector<double>{},
+                             geometric);
+}
+
 }  // namespace
 
 std::vector<char> border_band(const Mesh& mesh, const LabelProbabilities& transferred, double margin, int rings) {
@@ -80,7 +115,7 @@ std::vector<char> border_band(const Mesh& mesh, const LabelProbabilities& transf
 
 LabelProbabilities refine_band(const Mesh& mesh, const LabelProbabilities& transferred, const Constraints& constraints,
                                const ColorizerOptions& options, const BandOptions& band, int proxy_triangles,
-                               BandStats* stats) {
+                               const FieldAt& field_at, BandStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   const int nv = mesh.num_vertices(), K = transferred.num_labels;
   if (static_cast<int>(transferred.colored.size()) != nv || transferred.p.size() != size_t(nv) * K)
@@ -118,11 +153,23 @@ LabelProbabilities refine_band(const Mesh& mesh, const LabelProbabilities& trans
   ColorizerOptions so = options;
   so.prefactor = false;
   so.progress = {};
+  const bool given_field = options.method == Method::Full && field_at;
+  if (given_field) so.method = Method::Basic;  // s and the geometric factor; the field comes from field_at
   const Colorizer geometry(sub, so);
+  const Topology& topo = geometry.topology();
+  PropagationWeights given;
+  if (given_field) {
+    std::vector<Vec3> field(ns);
+    for (int i = 0; i < ns; ++i) {
+      const Vec3 f = field_at(global[i]);
+      const double n = f.norm();
+      field[i] = n > 1e-6 ? Vec3(f / n) : Vec3::Zero();
+    }
+    given = full_weights_with_field(sub, topo, geometry.similarity(), field, options);
+  }
+  const PropagationWeights& w = given_field ? given : geometry.weights(options.method);
   st.preprocess_seconds = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  const PropagationWeights& w = geometry.weights(options.method);
-  const Topology& topo = geometry.topology();
   if (!w.symmetric || w.edge.size() != topo.edges.size()) {  // Eq. 4 literal: no symmetric system to solve here
     if (stats) *stats = st;
     return out;

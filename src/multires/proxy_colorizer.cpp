@@ -155,7 +155,16 @@ Coloring ProxyColorizer::solve(const Constraints& constraints) {
 Coloring ProxyColorizer::refine() {
   Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
-  s.lp = refine_band(*s.mesh, s.lp, s.constraints, s.options, s.proxy_options.band, s.proxy.mesh.num_triangles(), &s.band);
+  const std::vector<Vec3>& field = s.colorizer->field();
+  const TransferMap& map = s.map;
+  const FieldAt field_at = [&field, &map](int v) {
+    Vec3 f = Vec3::Zero();
+    for (int k = 0; k < 3; ++k)
+      if (map.corners[v][k] >= 0) f += map.weights[v][k] * field[map.corners[v][k]];
+    return f;
+  };
+  s.lp = refine_band(*s.mesh, s.lp, s.constraints, s.options, s.proxy_options.band, s.proxy.mesh.num_triangles(),
+                     s.options.method == Method::Full ? field_at : FieldAt{}, &s.band);
   s.timings.band_preprocess = s.band.preprocess_seconds;
   s.timings.band_solve = s.band.solve_seconds;
   return s.finish(seconds_since(t0));
