@@ -124,6 +124,10 @@ struct Row {
 };
 static_assert(std::is_trivially_copyable_v<Row>);
 
+void note(const char* stage) {
+  std::fprintf(stderr, "  [%s: resident %.0f MiB]\n", stage, rss_mib());
+}
+
 Row measure(const std::string& path, int subdivisions, int proxy_faces) {
   Row r;
   double t0 = now();
@@ -133,6 +137,7 @@ Row measure(const std::string& path, int subdivisions, int proxy_faces) {
   r.mesh_rss = rss_mib();
   r.faces = mesh.num_triangles();
   r.vertices = mesh.num_vertices();
+  note("mesh");
   Constraints c10, c11, c10b;
   {
     const Topology topo = build_topology(mesh);
@@ -144,11 +149,13 @@ Row measure(const std::string& path, int subdivisions, int proxy_faces) {
     c10 = scribble_constraints(mesh, topo, loc, ten);
     c11 = scribble_constraints(mesh, topo, loc, all);
     c10b = scribble_constraints(mesh, topo, loc, other);
+    note("strokes located (topology + locator)");
   }
   ProxyPathOptions po;
   po.simplification.target_faces = proxy_faces > 0 ? proxy_faces : auto_proxy_faces(mesh, available_memory_bytes(), 4);
   if (po.simplification.target_faces <= 0) po.simplification.target_faces = 400000;
   ProxyColorizer pc(mesh, {}, po);
+  note("proxy preprocessed, transfer map");
   const ProxyTimings& pt = pc.timings();
   r.proxy_faces = pc.proxy().mesh.num_triangles();
   r.simplify = pt.simplify;
@@ -159,7 +166,9 @@ Row measure(const std::string& path, int subdivisions, int proxy_faces) {
   r.first = now() - t0;
   r.first_proxy = pt.proxy_solve;
   r.first_transfer = pt.transfer;
+  note("first solve");
   pc.refine();
+  note("band");
   r.band_pre = pt.band_preprocess;
   r.band_solve = pt.band_solve;
   r.band_vertices = pc.band_stats().band_vertices;

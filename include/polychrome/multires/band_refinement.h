@@ -27,7 +27,9 @@
 namespace polychrome {
 
 struct BandOptions {
-  double margin = 0.2;  ///< seeds: p(first) − p(second) below this
+  /// Seeds: p(first) − p(second) below this, besides the vertices of triangles whose corners lead
+  /// with different labels (0: those alone; the band then follows the borders only).
+  double margin = 0.0;
   /// One-rings the seeds grow by; −1: 2 + ⌈1.5 √(#T / #T proxy)⌉, the proxy's edge length in
   /// input edges with room on both sides.
   int rings = -1;
