@@ -175,16 +175,17 @@ Row measure(const std::string& path, int subdivisions, int proxy_faces) {
   r.band_triangles = pc.band_stats().context_triangles;
   r.rings = pc.band_stats().rings;
   pc.proxy_colorizer().rebase();  // idle time after the first solve, as the server does
+  // Per stroke, what the app shows: vertex colors at input resolution (face labels are for exports).
   t0 = now();
-  pc.solve(c11);
+  pc.solve(c11, false);
   r.add = now() - t0;
   r.add_proxy = pt.proxy_solve;
   t0 = now();
-  pc.solve(c10);
+  pc.solve(c10, false);
   r.undo = now() - t0;
-  pc.solve(c11);
+  pc.solve(c11, false);
   t0 = now();
-  pc.solve(c10b);
+  pc.solve(c10b, false);
   r.remove = now() - t0;
   return r;
 }
@@ -262,7 +263,7 @@ int main(int argc, char** argv) {
       "(+ components); prep: the proxy's preprocessing; map: the transfer map (closest proxy point of every vertex); first:\n"
       "the first solve with 10 strokes (proxy solve + transfer + colors at input resolution), proxy and xfer its parts;\n"
       "band V: vertices re-solved at input resolution, bprep the band sub-mesh's preprocessing, bsolve its solve; add:\n"
-      "one more stroke through the proxy (proxy: the proxy solve in it), undo: remove it again, rm: remove another\n"
-      "stroke; peak: the whole run's peak resident memory (generation included).\n");
+      "one more stroke through the proxy, vertex colors at input resolution (proxy: the proxy solve in it), undo:\n"
+      "remove it again, rm: remove another stroke; peak: the whole run's peak resident memory (generation included).\n");
   return 0;
 }

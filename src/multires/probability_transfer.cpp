@@ -2,9 +2,13 @@
 #include "polychrome/multires/probability_transfer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <numeric>
 #include <thread>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace polychrome {
 
@@ -99,38 +103,55 @@ TransferMap proxy_transfer_map(const Mesh& mesh, const Proxy& proxy, const Surfa
 }
 
 std::vector<double> transfer_rows(const TransferMap& map, const std::vector<double>& proxy_rows, int K) {
-  const size_t nv = map.corners.size();
-  std::vector<double> out(nv * size_t(K), 0.0);
-  for (size_t v = 0; v < nv; ++v) {
-    const auto& c = map.corners[v];
-    if (c[0] < 0) continue;
-    const auto& w = map.weights[v];
-    double* o = &out[v * K];
-    for (int k = 0; k < 3; ++k) {
-      if (w[k] == 0) continue;
-      const double* p = &proxy_rows[size_t(c[k]) * K];
-      for (int j = 0; j < K; ++j) o[j] += w[k] * p[j];
+  const int nv = static_cast<int>(map.corners.size());
+  std::vector<double> out(size_t(nv) * K, 0.0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) {
+      const auto& c = map.corners[v];
+      if (c[0] < 0) continue;
+      const auto& w = map.weights[v];
+      double* o = &out[size_t(v) * K];
+      for (int k = 0; k < 3; ++k) {
+        if (w[k] == 0) continue;
+        const double* p = &proxy_rows[size_t(c[k]) * K];
+        for (int j = 0; j < K; ++j) o[j] += w[k] * p[j];
+      }
     }
-  }
+  });
   return out;
+}
+
+void transfer_probabilities(const TransferMap& map, const LabelProbabilities& proxy, LabelProbabilities& out) {
+  const int nv = static_cast<int>(map.corners.size()), K = proxy.num_labels;
+  out.num_labels = K;
+  out.p.resize(size_t(nv) * K);  // storage kept from one solve to the next
+  out.colored.resize(nv);
+  std::atomic<int> uncolored{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    int none = 0;
+    for (int v = r.begin(); v < r.end(); ++v) {
+      const auto& c = map.corners[v];
+      const auto& w = map.weights[v];
+      double* o = &out.p[size_t(v) * K];
+      std::fill(o, o + K, 0.0);
+      bool any = false;
+      for (int k = 0; k < 3; ++k) {
+        if (c[k] < 0 || w[k] == 0 || !proxy.colored[c[k]]) continue;
+        any = true;
+        const double* p = &proxy.p[size_t(c[k]) * K];
+        for (int j = 0; j < K; ++j) o[j] += w[k] * p[j];
+      }
+      if (!any) std::fill(o, o + K, 0.0), ++none;
+      out.colored[v] = any;
+    }
+    uncolored += none;
+  });
+  out.uncolored = uncolored;
 }
 
 LabelProbabilities transfer_probabilities(const TransferMap& map, const LabelProbabilities& proxy) {
   LabelProbabilities out;
-  out.num_labels = proxy.num_labels;
-  out.p = transfer_rows(map, proxy.p, proxy.num_labels);
-  const size_t nv = map.corners.size();
-  out.colored.assign(nv, 0);
-  for (size_t v = 0; v < nv; ++v) {
-    const auto& c = map.corners[v];
-    bool any = false;
-    for (int k = 0; k < 3; ++k) any = any || (c[k] >= 0 && map.weights[v][k] > 0 && proxy.colored[c[k]]);
-    out.colored[v] = any;
-    if (!any) {
-      std::fill(out.p.begin() + v * out.num_labels, out.p.begin() + (v + 1) * out.num_labels, 0.0);
-      ++out.uncolored;
-    }
-  }
+  transfer_probabilities(map, proxy, out);
   return out;
 }
 

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <chrono>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/topology.h"
 
@@ -34,40 +37,46 @@ std::vector<ScribblePoint> as_positions(const Mesh& mesh, const std::vector<Scri
 
 }  // namespace
 
-Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, const LabelProbabilities& lp) {
+Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, const LabelProbabilities& lp,
+                                     bool face_labels) {
   const int nv = mesh.num_vertices(), K = lp.num_labels;
   Coloring out;
   out.vertex_colors.resize(nv);
   out.vertex_labels.assign(nv, -1);
   out.uncolored_vertices = lp.uncolored;
   const bool has_colors = mesh.colors && static_cast<int>(mesh.colors->size()) == nv;
-  for (int v = 0; v < nv; ++v) {
-    if (!lp.colored[v]) {
-      out.vertex_colors[v] = has_colors ? (*mesh.colors)[v] : Vec3::Constant(128.0 / 255.0);
-      continue;
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) {
+      if (!lp.colored[v]) {
+        out.vertex_colors[v] = has_colors ? (*mesh.colors)[v] : Vec3::Constant(128.0 / 255.0);
+        continue;
+      }
+      const double* p = &lp.p[size_t(v) * K];
+      Vec3 col = Vec3::Zero();
+      double best_p = 0;
+      for (int k = 0; k < K; ++k) {
+        col += p[k] * c.label_rgb[k];
+        if (p[k] > best_p) best_p = p[k], out.vertex_labels[v] = k;
+      }
+      out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
     }
-    const double* p = &lp.p[size_t(v) * K];
-    Vec3 col = Vec3::Zero();
-    double best_p = 0;
-    for (int k = 0; k < K; ++k) {
-      col += p[k] * c.label_rgb[k];
-      if (p[k] > best_p) best_p = p[k], out.vertex_labels[v] = k;
-    }
-    out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
-  }
+  });
+  if (!face_labels) return out;
   const int nf = mesh.num_faces();
   out.face_labels.assign(nf, -1);
-  std::vector<double> mean(K);
-  for (int f = 0; f < nf; ++f) {
-    std::fill(mean.begin(), mean.end(), 0.0);
-    for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
-      const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
-      for (int k = 0; k < K; ++k) mean[k] += p[k];
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
+    std::vector<double> mean(K);
+    for (int f = r.begin(); f < r.end(); ++f) {
+      std::fill(mean.begin(), mean.end(), 0.0);
+      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
+        const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
+        for (int k = 0; k < K; ++k) mean[k] += p[k];
+      }
+      double best_p = 0;
+      for (int k = 0; k < K; ++k)
+        if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
     }
-    double best_p = 0;
-    for (int k = 0; k < K; ++k)
-      if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
-  }
+  });
   return out;
 }
 
@@ -86,9 +95,9 @@ struct ProxyColorizer::Impl {
   Constraints constraints;
   LabelProbabilities lp;
 
-  Coloring finish(double seconds) {
-    Coloring out = coloring_from_probabilities(*mesh, constraints, lp);
-    if (options.refinement.enabled && topo)
+  Coloring finish(double seconds, bool face_labels = true) {
+    Coloring out = coloring_from_probabilities(*mesh, constraints, lp, face_labels);
+    if (face_labels && options.refinement.enabled && topo)
       out.face_labels = refine_face_labels(*mesh, *topo, lp, out.face_labels, options.refinement);
     out.solve_seconds = seconds;
     return out;
@@ -133,7 +142,7 @@ Coloring ProxyColorizer::solve(const Scribbles& scribbles) {
   return out;
 }
 
-Coloring ProxyColorizer::solve(const Constraints& constraints) {
+Coloring ProxyColorizer::solve(const Constraints& constraints, bool face_labels) {
   Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   s.constraints = constraints;
@@ -142,14 +151,16 @@ Coloring ProxyColorizer::solve(const Constraints& constraints) {
   s.colorizer->solve(pc);
   s.timings.proxy_solve = seconds_since(t1);
   t1 = std::chrono::steady_clock::now();
-  s.lp = transfer_probabilities(s.map, s.colorizer->last_probabilities());
+  transfer_probabilities(s.map, s.colorizer->last_probabilities(), s.lp);
   const int K = s.lp.num_labels;
   for (size_t i = 0; i < constraints.vertices.size(); ++i) {  // the user's stroke vertices keep their label
     const size_t v = size_t(constraints.vertices[i]);
     for (int k = 0; k < K; ++k) s.lp.p[v * K + k] = constraints.labels[i] == k ? 1.0 : 0.0;
   }
+  Coloring out = s.finish(0, face_labels);
   s.timings.transfer = seconds_since(t1);
-  return s.finish(seconds_since(t0));
+  out.solve_seconds = seconds_since(t0);
+  return out;
 }
 
 Coloring ProxyColorizer::refine() {

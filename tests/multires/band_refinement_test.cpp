@@ -90,6 +90,18 @@ TEST(BandRefinement, ProxyPlusBandBordersAreWithinOneEdgeOfTheFullSolve) {
   EXPECT_LE(sharp_far, coarse_far);
   std::printf("labels differing from the full solve: proxy %d (up to %d rings from its border), proxy + band %d (%d)\n",
               coarse_wrong, coarse_far, sharp_wrong, sharp_far);
+
+  // The band solved in chunks (slabs of at most 1000 vertices): the same bound.
+  ProxyPathOptions chunked = po;
+  chunked.band.max_chunk_vertices = 1000;
+  ProxyColorizer pc2(m, {}, chunked);
+  pc2.solve(c);
+  const std::vector<int> pieces = pc2.refine().vertex_labels;
+  ASSERT_GT(pc2.band_stats().band_vertices, 1000);  // more than one chunk
+  int far = 0;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (pieces[v] != want[v]) far = std::max(far, dist[v]);
+  EXPECT_LE(far, 1);
 }
 
 TEST(BandRefinement, OutsideTheBandNothingChangesAndStrokesKeepTheirLabels) {

@@ -35,11 +35,14 @@ struct BandOptions {
   int rings = -1;
   /// More rings of geometry around the band: the spin images reach 8 bin widths (= median edges).
   int context_rings = 8;
+  /// The band is solved in chunks of at most this many vertices (slabs along the longest axis),
+  /// each with its own sub-mesh pipeline: this bounds the band's memory (a few KB per vertex).
+  int max_chunk_vertices = 200000;
 };
 
 struct BandStats {
   int band_vertices = 0;     ///< re-solved
-  int context_vertices = 0;  ///< in the sub-mesh (band included)
+  int context_vertices = 0;  ///< in the sub-meshes (band included; summed over the chunks)
   int context_triangles = 0;
   int rings = 0;             ///< the rings used
   double preprocess_seconds = 0, solve_seconds = 0;

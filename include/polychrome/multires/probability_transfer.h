@@ -34,8 +34,11 @@ TransferMap proxy_transfer_map(const Mesh& mesh, const Proxy& proxy, const Surfa
 /// #Vp × K row-major values → #V × K.
 std::vector<double> transfer_rows(const TransferMap& map, const std::vector<double>& proxy_rows, int K);
 
-/// The proxy's probabilities at input resolution; a vertex is colored when any corner it reads is.
+/// The proxy's probabilities at input resolution; a vertex is colored when any corner it reads is
+/// (and reads only colored corners: rows of uncolored proxy vertices are 0, not a probability).
 LabelProbabilities transfer_probabilities(const TransferMap& map, const LabelProbabilities& proxy);
+/// The same into `out`, reusing its storage (the per-stroke path).
+void transfer_probabilities(const TransferMap& map, const LabelProbabilities& proxy, LabelProbabilities& out);
 
 /// The input mesh's constraints on the proxy: a kept vertex stays itself, any other becomes the
 /// corner of the closest proxy triangle nearest to it. Where several land

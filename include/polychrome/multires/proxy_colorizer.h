@@ -27,7 +27,7 @@ struct ProxyPathOptions {
 
 struct ProxyTimings {
   double simplify = 0, preprocess = 0, transfer_map = 0;  ///< once
-  double constraints = 0, proxy_solve = 0, transfer = 0;  ///< last solve()
+  double constraints = 0, proxy_solve = 0, transfer = 0;  ///< last solve(); transfer includes the colors
   double band_preprocess = 0, band_solve = 0;             ///< last refine()
 };
 
@@ -40,8 +40,9 @@ class ProxyColorizer {
 
   /// Strokes on the input mesh → the proxy solve, transferred to every input vertex.
   Coloring solve(const Scribbles& scribbles);
-  /// The same from constraints on the input mesh (no feature lines).
-  Coloring solve(const Constraints& constraints);
+  /// The same from constraints on the input mesh (no feature lines). face_labels = false skips
+  /// the face labels (a pass over every face: the app's per-stroke display needs vertex colors only).
+  Coloring solve(const Constraints& constraints, bool face_labels = true);
   /// The last solve with the band around its borders re-solved at input resolution.
   Coloring refine();
   /// solve() then refine().
@@ -66,6 +67,7 @@ class ProxyColorizer {
 /// Colors, labels and face labels of input-resolution probabilities (as Colorizer::solve makes
 /// them: colors mix the label colors by probability, labels are the leading probability, face
 /// labels the leading mean over the face's vertices).
-Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& constraints, const LabelProbabilities& lp);
+Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& constraints, const LabelProbabilities& lp,
+                                     bool face_labels = true);
 
 }  // namespace polychrome
