@@ -11,7 +11,7 @@ int auto_proxy_faces(const Mesh& mesh, size_t available, int labels, const Proxy
   const size_t nv = mesh.positions.size(), nt = mesh.triangles.size();
   const size_t full = estimated_pipeline_bytes(nv, nt, labels);
   if (full <= available) return 0;
-  const double fixed = options.bytes_per_triangle * double(nt) + options.band_fraction * double(full);
+  const double fixed = options.bytes_per_triangle * double(nt) + options.band_bytes;
   const double left = double(available) - fixed;
   // estimated_pipeline_bytes is linear in the counts: its cost of one triangle (with half a vertex).
   const double per_triangle = double(estimated_pipeline_bytes(500000, 1000000, labels)) / 1e6;

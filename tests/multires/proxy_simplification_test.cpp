@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include "polychrome/error.h"
+#include "polychrome/memory_budget.h"
+#include "polychrome/multires/proxy_budget.h"
 #include "polychrome/multires/proxy_simplification.h"
 #include "polychrome/topology.h"
 #include "test_support.h"
@@ -70,4 +72,16 @@ TEST(ProxySimplification, RejectsATargetBelowOne) {
   ProxyOptions o;
   o.target_faces = 0;
   EXPECT_THROW(simplify_to_proxy(test::icosphere(1), o), InputError);
+}
+
+TEST(ProxyBudget, FullResolutionWhenItFitsElseTheLargestProxyThatFits) {
+  const Mesh m = test::icosphere(5);  // 20480 triangles: about 54 MB at full resolution
+  EXPECT_EQ(auto_proxy_faces(m, size_t(1) << 40), 0);
+  ProxyBudgetOptions o;
+  o.band_bytes = 0;
+  o.bytes_per_triangle = 0;
+  const int f = auto_proxy_faces(m, size_t(20) << 20, 8, o);  // 20 MB
+  EXPECT_GT(f, 1000);
+  EXPECT_LT(f, m.num_triangles());
+  EXPECT_LE(estimated_pipeline_bytes(size_t(f) / 2, size_t(f)), size_t(20) << 20);
 }

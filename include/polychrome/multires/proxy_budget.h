@@ -11,10 +11,11 @@ struct ProxyBudgetOptions {
   /// The largest proxy chosen automatically (preprocessing time grows with it: README, "Speed").
   int max_faces = 1600000;
   /// Input-resolution memory of the proxy path per triangle: the mesh, its topology and surface
-  /// locator (stroke location), the transfer map and a few #V × K probability arrays.
-  double bytes_per_triangle = 400.0;
-  /// ... and of the band's sub-mesh pipeline, as a fraction of the full pipeline's estimate.
-  double band_fraction = 0.15;
+  /// locator (stroke location), the transfer map and a few #V × K probability arrays (measured at
+  /// 25.6M faces: 235 bytes per triangle at the stroke location's peak).
+  double bytes_per_triangle = 300.0;
+  /// ... and the band's sub-mesh pipeline, bounded by BandOptions::max_chunk_vertices.
+  double band_bytes = 2.0 * (1ull << 30);
 };
 
 /// 0 when the full-resolution pipeline fits in `available` bytes (estimated_pipeline_bytes);
