@@ -37,6 +37,7 @@
 #include "polychrome/field/feature_line_field.h"
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/label_refinement.h"
 #include "polychrome/scribbles.h"
 #include "polychrome/topology.h"
 
@@ -148,6 +149,7 @@ struct Row {
   // A hand-drawn feature line: set_feature_triangles (field update, penalties, weights), the
   // largest difference of its field from a global re-solve, the next solve.
   double line = 0, line_field_err = -1, line_solve = 0;
+  double cut = 0;  // label_refinement's cut of the 10-stroke solve's face labels
   // The preprocessing cache: file size, load time, the first solve after a cached start.
   double cache_mib = 0, load = 0, cached_solve = 0;
   // 10 strokes of 60 vertices as a first solve: the first answer, the exact result (rebase + the
@@ -188,6 +190,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   };
   opt.method = Method::Full;
   opt.solver.ordering = ordering;
+  opt.refinement.enabled = false;  // as the server's session: the cut runs when face labels are asked for (column cut)
   double t0 = now(), c0 = cpu_now();
   // Preprocessing; the system factorized at its end. Above 2M faces no reference solve needs the
   // mesh afterwards: the session takes it over (one copy of the mesh, as a program would hold).
@@ -224,6 +227,10 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring s10 = c.solve(c10);  // the first solve of the session: 10 strokes
   r.solve = now() - t0;
+  t0 = now();
+  const std::vector<int> cut_labels =
+      refine_face_labels(c.mesh(), c.topology(), c.last_probabilities(), s10.face_labels, RefinementOptions{});
+  r.cut = now() - t0;
   if (huge_row) s10 = {};  // no reference to compare with: one coloring held at a time, as a program
   c.rebase();  // while the user draws the next stroke: refactorize at these 10 (as the server does)
   t0 = now();
@@ -348,14 +355,14 @@ int main(int argc, char** argv) {
       {"cheburashka-x16", "cheburashka.obj", 2, 212992}, {"igea", "igea.ply", 0, 268000},
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
       {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
               "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
               "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
-              "solve", "refac", "add", "undo", "rm", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
+              "solve", "refac", "add", "undo", "rm", "cut", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
               "csolve", "max err", "peak", "paper", "paper", "paper");
-  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
+  std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
               "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
-              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "s", "s", "(1/255)",
+              "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "ms", "s", "s", "(1/255)",
               "ms", "", "s", "MiB", "s", "s", "(1/255)", "MiB", "prep", "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
@@ -394,12 +401,12 @@ int main(int argc, char** argv) {
     const std::string approx_err = r.approx_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.approx_err);
     const std::string field_err = r.line_field_err < 0 ? "-" : fmt::format("{:.0e}", r.line_field_err);
     std::printf(
-        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f | "
+        "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f %6.0f | "
         "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %7s | %8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
         r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
-        1000 * r.undo, 1000 * r.remove, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
+        1000 * r.undo, 1000 * r.remove, 1000 * r.cut, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
         r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     if (r.faces > 2000000)
@@ -414,7 +421,8 @@ int main(int argc, char** argv) {
       "machine). solve: the first solve after preprocessing (10 strokes; an update of the factorization done at the end of\n"
       "preprocessing, column factor); refac: the same solve with a new numeric factorization; add: one more stroke;\n"
       "undo: remove it again (a cached result); rm: remove another stroke (add and rm follow a rebase() at the\n"
-      "10 strokes, done in idle time as the server does); max err: largest color difference of solve, add and rm\n"
+      "10 strokes, done in idle time as the server does); cut: label_refinement's cut of the first solve's face labels\n"
+      "(the session's solves skip it, as the server's; it runs when face labels are asked for); max err: largest color difference of solve, add and rm\n"
       "from from-scratch solves (also those of 10x60, lsolve and csolve). 10x60: the first solve of a session with 10\n"
       "strokes of 60 vertices (beyond an update: an approximate answer, ~err from the exact colors), exact: when its exact\n"
       "result is there (rebase, as the server's idle thread does). line: a hand-drawn feature line (field updated from\n"

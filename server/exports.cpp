@@ -14,25 +14,6 @@
 namespace polychrome::server {
 namespace {
 
-/// Per input face: the label with the largest mean probability over its vertices (as Colorizer).
-std::vector<int> face_labels_of(const Mesh& mesh, const LabelProbabilities& p) {
-  const int K = p.num_labels;
-  std::vector<int> out(mesh.num_faces(), -1);
-  std::vector<double> mean(K);
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    std::fill(mean.begin(), mean.end(), 0.0);
-    bool colored = true;
-    for (int i = mesh.face_offsets[f]; i < mesh.face_offsets[f + 1]; ++i) {
-      const int v = mesh.face_vertices[i];
-      colored = colored && p.colored[v];
-      for (int k = 0; k < K; ++k) mean[k] += p.p[static_cast<size_t>(v) * K + k];
-    }
-    if (!colored || K == 0) continue;
-    out[f] = static_cast<int>(std::max_element(mean.begin(), mean.end()) - mean.begin());
-  }
-  return out;
-}
-
 template <typename T>
 void put(std::string& out, T v) {
   char b[sizeof(T)];
@@ -49,7 +30,8 @@ std::string export_regions(const Session& s, const std::string& format, bool cri
   RegionWriteOptions options;
   options.scale_to_mm = scale_to_mm;
   if (!crisp) {
-    regions.face_labels = face_labels_of(s.mesh(), in.probabilities);
+    regions.face_labels = in.face_labels;
+    if (regions.face_labels.empty()) regions.face_labels.assign(s.mesh().num_faces(), -1);
     return write_mesh_regions_to_string(format, s.mesh(), &in.colors, regions, options);
   }
   const CrispMesh c = crisp_borders(s.mesh(), in.probabilities);

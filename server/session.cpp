@@ -18,6 +18,7 @@
 #include "polychrome/error.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/propagation/label_margin.h"
+#include "polychrome/propagation/label_refinement.h"
 
 namespace polychrome::server {
 
@@ -141,7 +142,23 @@ struct Session::Impl {
   int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
-  std::vector<int> face_labels;             // #F of the current solve (empty without strokes)
+  std::vector<int> face_labels;             // #F of the current solve (empty without strokes), as propagated
+  // The face labels after label_refinement's cut, computed when first asked for (the API's face
+  // labels, exports): the cut costs more than an incremental update, so strokes do not wait for it.
+  RefinementOptions refinement;
+  mutable std::vector<int> refined_face_labels;
+  mutable bool refined_valid = false;
+
+  /// The face labels the CLI would write for the current solve (lock held).
+  const std::vector<int>& final_face_labels() const {
+    if (!refinement.enabled || face_labels.empty()) return face_labels;
+    if (!refined_valid) {
+      refined_face_labels = refine_face_labels(colorizer->mesh(), colorizer->topology(),
+                                               colorizer->last_probabilities(), face_labels, refinement);
+      refined_valid = true;
+    }
+    return refined_face_labels;
+  }
 
   std::string save_error;
   bool saved = false;
@@ -172,6 +189,7 @@ struct Session::Impl {
         colors = default_colors(mesh);
         vertex_labels.assign(mesh.num_vertices(), -1);
         face_labels.clear();
+        refined_valid = false;
         label_colors.clear();
         constrained_vertices = labels = 0;
         uncolored_vertices = mesh.num_vertices();
@@ -186,6 +204,7 @@ struct Session::Impl {
         vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
         vertex_labels.resize(mesh.num_vertices(), -1);
         face_labels = std::move(out.face_labels);
+        refined_valid = false;
         label_colors = k.label_colors;
         constrained_vertices = static_cast<int>(k.vertices.size());
         labels = k.num_labels();
@@ -336,10 +355,12 @@ void Session::start() {
 void Session::preprocess() {
   Impl& im = *impl_;
   ColorizerOptions copt = options_.colorizer;
+  copt.refinement.enabled = false;  // per stroke, the face labels as propagated; the cut when asked for
   {
     std::lock_guard<std::mutex> lock(im.mutex);
     if (im.state != SessionState::Preprocessing || im.colorizer) return;
     copt.method = im.method;
+    im.refinement = options_.colorizer.refinement;
     im.started = clock_type::now();
   }
   ProgressCallback chained = options_.colorizer.progress;
@@ -503,7 +524,7 @@ const std::string& Session::mesh_hash() const { return impl_->mesh_hash; }
 std::string Session::labels_json() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
-  return json{{"version", impl_->version}, {"labels", impl_->label_colors}, {"face_labels", impl_->face_labels}}.dump();
+  return json{{"version", impl_->version}, {"labels", impl_->label_colors}, {"face_labels", impl_->final_face_labels()}}.dump();
 }
 
 std::string Session::uncertainty_json() const {
@@ -557,6 +578,7 @@ Session::RegionsInput Session::regions_input() const {
     return r;
   }
   r.probabilities = im.colorizer->last_probabilities();
+  r.face_labels = im.final_face_labels();
   std::vector<std::string> names;
   for (const Stroke& st : s.strokes) {
     const std::string c = stroke_color(st);

@@ -121,6 +121,7 @@ class Session {
   /// preprocessing or when the current scribbles could not be propagated.
   struct RegionsInput {
     LabelProbabilities probabilities;
+    std::vector<int> face_labels;  ///< #F, what `colorize` writes (after label_refinement's cut); empty without strokes
     std::vector<Vec3> label_rgb;
     std::vector<Vec3> colors;
     long version = 0;

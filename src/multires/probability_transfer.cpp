@@ -1,5 +1,6 @@
 // polychrome — proxy ↔ input transfer (probability_transfer.h).
 #include "polychrome/multires/probability_transfer.h"
+#include "../core/union_find.h"
 
 #include <algorithm>
 #include <atomic>
@@ -11,15 +12,6 @@
 #include <tbb/parallel_for.h>
 
 namespace polychrome {
-
-namespace {
-
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
-
-}  // namespace
 
 TransferMap proxy_transfer_map(const Mesh& mesh, const Proxy& proxy, const SurfaceLocator& proxy_locator, int threads) {
   const auto t0 = std::chrono::steady_clock::now();

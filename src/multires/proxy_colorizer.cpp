@@ -37,49 +37,6 @@ std::vector<ScribblePoint> as_positions(const Mesh& mesh, const std::vector<Scri
 
 }  // namespace
 
-Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, const LabelProbabilities& lp,
-                                     bool face_labels) {
-  const int nv = mesh.num_vertices(), K = lp.num_labels;
-  Coloring out;
-  out.vertex_colors.resize(nv);
-  out.vertex_labels.assign(nv, -1);
-  out.uncolored_vertices = lp.uncolored;
-  const bool has_colors = mesh.colors && static_cast<int>(mesh.colors->size()) == nv;
-  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
-    for (int v = r.begin(); v < r.end(); ++v) {
-      if (!lp.colored[v]) {
-        out.vertex_colors[v] = has_colors ? (*mesh.colors)[v] : Vec3::Constant(128.0 / 255.0);
-        continue;
-      }
-      const double* p = &lp.p[size_t(v) * K];
-      Vec3 col = Vec3::Zero();
-      double best_p = 0;
-      for (int k = 0; k < K; ++k) {
-        col += p[k] * c.label_rgb[k];
-        if (p[k] > best_p) best_p = p[k], out.vertex_labels[v] = k;
-      }
-      out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
-    }
-  });
-  if (!face_labels) return out;
-  const int nf = mesh.num_faces();
-  out.face_labels.assign(nf, -1);
-  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
-    std::vector<double> mean(K);
-    for (int f = r.begin(); f < r.end(); ++f) {
-      std::fill(mean.begin(), mean.end(), 0.0);
-      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
-        const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
-        for (int k = 0; k < K; ++k) mean[k] += p[k];
-      }
-      double best_p = 0;
-      for (int k = 0; k < K; ++k)
-        if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
-    }
-  });
-  return out;
-}
-
 struct ProxyColorizer::Impl {
   const Mesh* mesh = nullptr;  // the caller's; must outlive the session
   ColorizerOptions options;

@@ -15,17 +15,9 @@
 #include <string>
 
 #include "polychrome/error.h"
+#include "../core/union_find.h"
 
 namespace polychrome {
-
-namespace {
-
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
-
-}  // namespace
 
 Proxy simplify_to_proxy(const Mesh& mesh, const ProxyOptions& options) {
   if (options.target_faces < 1)

@@ -342,51 +342,54 @@ struct Colorizer::Impl {
   }
 
   Coloring coloring(const Constraints& c, const LabelProbabilities& lp) const {
-    const int nv = mesh.num_vertices(), K = lp.num_labels;
-    Coloring out;
-    out.vertex_colors.resize(nv);
-    out.vertex_labels.assign(nv, -1);
-    out.uncolored_vertices = lp.uncolored;
-    const bool input_colors = mesh.colors && static_cast<int>(mesh.colors->size()) == nv;
-    tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& range) {
-      for (int v = range.begin(); v != range.end(); ++v) {
-        if (!lp.colored[v]) {
-          out.vertex_colors[v] = input_colors ? (*mesh.colors)[v] : Vec3::Constant(128.0 / 255.0);
-          continue;
-        }
-        // Colors mix the labels' colors with the propagated probabilities: the same as solving
-        // Y, U, V (or R, G, B) separately, since the operator is linear and Σ_k P_k = 1.
-        const double* p = &lp.p[size_t(v) * K];
-        Vec3 col = Vec3::Zero();
-        int best = -1;
-        double best_p = 0;
-        for (int k = 0; k < K; ++k) {
-          col += p[k] * c.label_rgb[k];
-          if (p[k] > best_p) best_p = p[k], best = k;
-        }
-        out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
-        out.vertex_labels[v] = best;
-      }
-    });
-    // Face labels: per input face, the label with the largest mean probability over its vertices.
-    const int nf = mesh.num_faces();
-    out.face_labels.assign(nf, -1);
-    tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& range) {
-      std::vector<double> mean(K);
-      for (int f = range.begin(); f != range.end(); ++f) {
-        std::fill(mean.begin(), mean.end(), 0.0);
-        for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
-          const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
-          for (int k = 0; k < K; ++k) mean[k] += p[k];
-        }
-        double best_p = 0;
-        for (int k = 0; k < K; ++k)
-          if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
-      }
-    });
-    return out;
+    return coloring_from_probabilities(mesh, c, lp);
   }
 };
+
+Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, const LabelProbabilities& lp,
+                                     bool face_labels) {
+  const int nv = mesh.num_vertices(), K = lp.num_labels;
+  Coloring out;
+  out.vertex_colors.resize(nv);
+  out.vertex_labels.assign(nv, -1);
+  out.uncolored_vertices = lp.uncolored;
+  const bool has_colors = mesh.colors && static_cast<int>(mesh.colors->size()) == nv;
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) {
+      if (!lp.colored[v]) {
+        out.vertex_colors[v] = has_colors ? (*mesh.colors)[v] : Vec3::Constant(128.0 / 255.0);
+        continue;
+      }
+      // Colors mix the labels' colors with the propagated probabilities: the same as solving
+      // Y, U, V (or R, G, B) separately, since the operator is linear and Σ_k P_k = 1.
+      const double* p = &lp.p[size_t(v) * K];
+      Vec3 col = Vec3::Zero();
+      double best_p = 0;
+      for (int k = 0; k < K; ++k) {
+        col += p[k] * c.label_rgb[k];
+        if (p[k] > best_p) best_p = p[k], out.vertex_labels[v] = k;
+      }
+      out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
+    }
+  });
+  if (!face_labels) return out;
+  const int nf = mesh.num_faces();
+  out.face_labels.assign(nf, -1);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
+    std::vector<double> mean(K);
+    for (int f = r.begin(); f < r.end(); ++f) {
+      std::fill(mean.begin(), mean.end(), 0.0);
+      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
+        const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];
+        for (int k = 0; k < K; ++k) mean[k] += p[k];
+      }
+      double best_p = 0;
+      for (int k = 0; k < K; ++k)
+        if (mean[k] > best_p) best_p = mean[k], out.face_labels[f] = k;
+    }
+  });
+  return out;
+}
 
 Colorizer::Colorizer() : impl_(std::make_unique<Impl>()) {}
 

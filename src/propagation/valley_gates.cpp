@@ -12,17 +12,9 @@
 #include <Eigen/Geometry>
 
 #include "polychrome/error.h"
+#include "../core/union_find.h"
 
 namespace polychrome {
-
-namespace {
-
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
-
-}  // namespace
 
 ValleyZones valley_zones(const Mesh& mesh, const Topology& topo, const std::vector<char>& valley_triangles) {
   const char* where = "propagation/valley_gates";

@@ -13,17 +13,10 @@
 #include "test_support.h"
 
 using namespace polychrome;
+using polychrome::test::read_ints;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<int> read_ints(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<int> v;
-  int x;
-  while (in >> x) v.push_back(x);
-  return v;
-}
 
 double face_area(const Mesh& m, int f) {
   double a = 0;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "polychrome/propagation/colorizer.h"
+#include "polychrome/scribbles/scribbles_format.h"
 #include "server_fixture.h"
 
 namespace polychrome::test {
@@ -54,6 +56,25 @@ TEST(HttpLabels, FaceLabelsAndTheUncertainBandBetweenTwoStrokes) {
   EXPECT_LT(std::abs(center.normalized().dot(a)), 0.3) << g;  // on the band halfway
   EXPECT_LT(g["min_margin"].get<double>(), 0.2);
   EXPECT_GT(g["radius"].get<double>(), 0.0);
+}
+
+TEST(HttpLabels, FaceLabelsAreTheCommandLinesAfterTheCut) {
+  // The session's per-stroke solves skip label_refinement's cut (it costs more than an update);
+  // /api/face-labels still answers what `colorize --face-labels` writes: the labels after the cut.
+  RunningServer srv;
+  ASSERT_TRUE(srv.ready());
+  auto c = srv.client();
+  const Mesh m = server_mesh();
+  const std::string text = two_strokes_json(m);
+  ASSERT_EQ(c.Put("/api/scribbles", text, "application/json")->status, 200);
+  const std::vector<int> served = parse_body(c.Get("/api/face-labels"))["face_labels"].get<std::vector<int>>();
+
+  ColorizerOptions with_cut, without_cut;
+  without_cut.refinement.enabled = false;
+  const Coloring cut = Colorizer(m, with_cut).colorize(parse_scribbles(text));
+  const Coloring uncut = Colorizer(m, without_cut).colorize(parse_scribbles(text));
+  ASSERT_NE(cut.face_labels, uncut.face_labels) << "the cut changes nothing on this mesh: the test could not tell";
+  EXPECT_EQ(served, cut.face_labels);
 }
 
 }  // namespace

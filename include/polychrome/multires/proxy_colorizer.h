@@ -64,10 +64,4 @@ class ProxyColorizer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Colors, labels and face labels of input-resolution probabilities (as Colorizer::solve makes
-/// them: colors mix the label colors by probability, labels are the leading probability, face
-/// labels the leading mean over the face's vertices).
-Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& constraints, const LabelProbabilities& lp,
-                                     bool face_labels = true);
-
 }  // namespace polychrome

@@ -101,4 +101,10 @@ class Colorizer {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Colors, labels and face labels of propagated probabilities (what Colorizer::solve returns:
+/// colors mix the label colors by probability, labels are the leading probability, face labels
+/// the leading mean over the face's vertices; face_labels = false leaves them empty).
+Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& constraints, const LabelProbabilities& lp,
+                                     bool face_labels = true);
+
 }  // namespace polychrome
