@@ -71,7 +71,9 @@ ProxyColorizer::ProxyColorizer(const Mesh& mesh, const ColorizerOptions& options
   s.proxy = simplify_to_proxy(mesh, proxy.simplification);
   s.timings.simplify = s.proxy.seconds;
   auto t0 = std::chrono::steady_clock::now();
-  s.colorizer = std::make_unique<Colorizer>(s.proxy.mesh, options);
+  ColorizerOptions on_proxy = options;
+  on_proxy.refinement.enabled = false;  // the proxy's face labels are not used: the cut runs at input resolution
+  s.colorizer = std::make_unique<Colorizer>(s.proxy.mesh, on_proxy);
   s.timings.preprocess = seconds_since(t0);
   s.map = proxy_transfer_map(mesh, s.proxy, s.colorizer->locator());
   s.timings.transfer_map = s.map.seconds;
