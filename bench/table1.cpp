@@ -191,6 +191,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   opt.method = Method::Full;
   opt.solver.ordering = ordering;
   opt.refinement.enabled = false;  // as the server's session: the cut runs when face labels are asked for (column cut)
+  opt.solver.approximate_large_updates = true;  // as the server's session (columns 10x60, exact)
   double t0 = now(), c0 = cpu_now();
   // Preprocessing; the system factorized at its end. Above 2M faces no reference solve needs the
   // mesh afterwards: the session takes it over (one copy of the mesh, as a program would hold).

@@ -356,6 +356,7 @@ void Session::preprocess() {
   Impl& im = *impl_;
   ColorizerOptions copt = options_.colorizer;
   copt.refinement.enabled = false;  // per stroke, the face labels as propagated; the cut when asked for
+  copt.solver.approximate_large_updates = true;  // a large change answered at once, exact from the idle thread
   {
     std::lock_guard<std::mutex> lock(im.mutex);
     if (im.state != SessionState::Preprocessing || im.colorizer) return;

@@ -223,6 +223,31 @@ TEST(Colorizer, PrefactoredFirstSolveAndRebase) {
   EXPECT_LT(max_diff(next, ref.solve(constraints_of(ref, s))), 1e-9);
 }
 
+TEST(Colorizer, ALargeFirstChangeIsExactByDefault) {
+  // Strokes of over 600 vertices are beyond an update of the preprocessing's factorization; by
+  // default (what `colorize` and Python use) the answer is still exact, never the session's
+  // approximate first answer.
+  Mesh m = bumpy_sphere(4);
+  Colorizer session(m);
+  ColorizerOptions scratch;
+  scratch.prefactor = false;
+  scratch.solver.incremental = false;
+  Colorizer ref(m, scratch);
+  std::vector<int> red, blue;
+  for (int v = 0; v < 700; ++v) red.push_back(v);
+  for (int v = m.num_vertices() - 700; v < m.num_vertices(); ++v) blue.push_back(v);
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, red));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, blue));
+  const Coloring got = session.solve(constraints_of(session, s));
+  EXPECT_FALSE(got.approximate);
+  const Coloring want = ref.solve(constraints_of(ref, s));
+  double d = 0;
+  for (size_t v = 0; v < got.vertex_colors.size(); ++v)
+    d = std::max(d, (got.vertex_colors[v] - want.vertex_colors[v]).cwiseAbs().maxCoeff());
+  EXPECT_LT(d, 1e-9);
+}
+
 TEST(Colorizer, LiteralWeightsRunOrFailWithSolverError) {
   Mesh m = bumpy_sphere(3);
   ColorizerOptions o = basic();

@@ -374,6 +374,7 @@ TEST(LabelPropagation, ChangeTooLargeForAnUpdateIsApproximateThenExact) {
   PropagationOptions scratch, opts;
   scratch.incremental = false;
   opts.max_incremental_cost = 1e9;  // only the row limit (on a mesh this small a factorization costs less)
+  opts.approximate_large_updates = true;  // as the server's session
   LabelPropagator session(t, nv, symmetric(w), opts);
   session.prefactor();
   std::vector<int> cv, cl;

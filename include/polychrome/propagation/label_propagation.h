@@ -57,8 +57,10 @@ struct PropagationOptions {
   /// answered at once by an approximate solve — an update applying a spread-out subset of at most
   /// 200 of the changed constraints, the strokes' own vertices exact — and marked approximate;
   /// rebase() then refactorizes and caches the exact result, which the same solve() returns
-  /// next. false: such a solve refactorizes at once (exact, slower).
-  bool approximate_large_updates = true;
+  /// next. Off by default, so batch callers (`colorize`, the library's Colorizer::colorize, Python)
+  /// always get the exact result; the server's interactive session turns it on (its idle thread
+  /// runs rebase() and publishes the exact colors). false: such a solve refactorizes at once.
+  bool approximate_large_updates = false;
   /// An incremental solve is accepted when every free row's residual, relative to the row's
   /// Σ_j w_ij, is below this; else the matrix is refactorized.
   double incremental_tolerance = 1e-9;
