@@ -38,7 +38,18 @@ size_t peak_rss_of(const std::vector<std::string>& args) {
 
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+#define POLYCHROME_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define POLYCHROME_TEST_ASAN 1
+#endif
+#endif
+
 TEST(MemoryBudget, EstimateCoversThePeakOfAFullColorization) {
+#ifdef POLYCHROME_TEST_ASAN
+  GTEST_SKIP() << "an AddressSanitizer build's peak is its shadow memory and quarantine, not what the estimate models";
+#endif
   POLYCHROME_REQUIRE_SHARED(path, "meshes/nefertiti.obj");
   const Mesh mesh = read_mesh(path);
   const std::string dir = test::temp_dir();
