@@ -30,22 +30,16 @@
 #include "polychrome/multires/proxy_colorizer.h"
 #include "polychrome/scribbles.h"
 #include "polychrome/topology.h"
+#include "bench_support.h"
 
 using namespace polychrome;
+using polychrome::bench::make_strokes;
+using polychrome::bench::rss_mib;
 namespace fs = std::filesystem;
 
 namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-double rss_mib() {
-  long pages = 0, resident = 0;
-  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
-    std::fclose(f);
-  }
-  return resident * (sysconf(_SC_PAGESIZE) / 1048576.0);
-}
 
 /// 1 → 4 midpoint subdivision (as polychrome_bench's), without a full topology: an edge's
 /// midpoint is found through the lower endpoint's list of (higher endpoint, midpoint id).
@@ -78,42 +72,6 @@ Mesh subdivide(const Mesh& m) {
     t.push_back({m0, m1, m2});
   }
   return Mesh::from_triangles(std::move(p), std::move(t));
-}
-
-/// polychrome_bench's strokes: vertex paths of 5% of the diagonal from random seeds, 4 colors.
-Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned seed) {
-  std::mt19937 rng(seed);
-  const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"};
-  Scribbles s;
-  const double length = 0.05 * bounding_box_diagonal(m);
-  for (int k = 0; k < count; ++k) {
-    Stroke st;
-    st.color = colors[k % 4];
-    int v = std::uniform_int_distribution<int>(0, m.num_vertices() - 1)(rng);
-    Vec3 dir = Vec3::Random().normalized();
-    double walked = 0;
-    for (int step = 0; step < 10000 && walked < length; ++step) {
-      ScribblePoint p;
-      p.kind = ScribblePoint::Kind::Vertex;
-      p.vertex = v;
-      st.points.push_back(p);
-      int best = -1;
-      double best_dot = -1e30;
-      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
-        const int w = topo.ring_vertex[i];
-        const Vec3 d = m.positions[w] - m.positions[v];
-        const double len = d.norm();
-        if (len <= 0) continue;
-        const double dot = d.dot(dir) / len;
-        if (dot > best_dot) best_dot = dot, best = w;
-      }
-      if (best < 0) break;
-      walked += (m.positions[best] - m.positions[v]).norm();
-      v = best;
-    }
-    s.strokes.push_back(std::move(st));
-  }
-  return s;
 }
 
 struct Row {

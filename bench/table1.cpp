@@ -40,8 +40,11 @@
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/scribbles.h"
 #include "polychrome/topology.h"
+#include "bench_support.h"
 
 using namespace polychrome;
+using polychrome::bench::make_strokes;
+using polychrome::bench::rss_mib;
 namespace fs = std::filesystem;
 
 namespace {
@@ -75,66 +78,11 @@ Mesh subdivide(const Mesh& m) {
   return Mesh::from_triangles(std::move(p), std::move(t));
 }
 
-/// Ten strokes: shortest vertex paths of ~2% of the bounding-box diagonal from random seeds,
-/// with four colors; plus one extra stroke for the incremental add/remove.
-/// max_points > 0: every stroke has exactly that many vertices (walking on past the length).
-Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, unsigned seed, int max_points = 0) {
-  std::mt19937 rng(seed);
-  const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"};
-  Scribbles s;
-  const double length = 0.05 * bounding_box_diagonal(m);
-  for (int k = 0; k < count; ++k) {
-    Stroke st;
-    st.color = colors[k % 4];
-    int v = std::uniform_int_distribution<int>(0, m.num_vertices() - 1)(rng);
-    Vec3 dir = Vec3::Random().normalized();
-    double walked = 0;
-    std::vector<char> on_stroke;
-    if (max_points > 0) on_stroke.assign(m.num_vertices(), 0);
-    for (int step = 0; step < 10000 && (max_points > 0 ? int(st.points.size()) < max_points : walked < length);
-         ++step) {
-      if (max_points > 0) {
-        if (on_stroke[v]) break;  // walked into itself
-        on_stroke[v] = 1;
-      }
-      ScribblePoint p;
-      p.kind = ScribblePoint::Kind::Vertex;
-      p.vertex = v;
-      st.points.push_back(p);
-      int best = -1;
-      double best_dot = -1e30;
-      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
-        int w = topo.ring_vertex[i];
-        Vec3 d = m.positions[w] - m.positions[v];
-        double len = d.norm();
-        if (len <= 0) continue;
-        double dot = d.dot(dir) / len;
-        if (dot > best_dot) best_dot = dot, best = w;
-      }
-      if (best < 0) break;
-      walked += (m.positions[best] - m.positions[v]).norm();
-      v = best;
-    }
-    s.strokes.push_back(std::move(st));
-  }
-  return s;
-}
-
 double max_color_diff(const Coloring& a, const Coloring& b) {
   double d = 0;
   for (size_t i = 0; i < a.vertex_colors.size(); ++i)
     d = std::max(d, (a.vertex_colors[i] - b.vertex_colors[i]).cwiseAbs().maxCoeff());
   return d;
-}
-
-/// The resident set size now, MiB (/proc/self/statm).
-double rss_mib() {
-  long pages = 0, resident = 0;
-  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
-    std::fclose(f);
-  }
-  return resident * (sysconf(_SC_PAGESIZE) / 1048576.0);
 }
 
 constexpr int kStages = 8;  // curvature, descriptors, distances, valleys, field, weights, factorization, other
