@@ -17,6 +17,7 @@
 #include "polychrome/cache.h"
 #include "polychrome/error.h"
 #include "polychrome/io/write_mesh.h"
+#include "polychrome/multires/proxy_colorizer.h"
 #include "polychrome/propagation/label_margin.h"
 #include "polychrome/propagation/label_refinement.h"
 
@@ -126,6 +127,29 @@ struct Session::Impl {
   std::string error;
   std::unique_ptr<Colorizer> colorizer;
   Method method = Method::Full;
+  // Through a proxy (SessionOptions::proxy_faces > 0; colorizer stays null): each solve() is the
+  // proxy's, transferred (a preview); the idle thread re-solves the band at input resolution
+  // outside the lock and publishes it as a new version unless the scribbles changed meanwhile.
+  std::unique_ptr<ProxyColorizer> proxied;
+  bool full_resolution = true;  // the colors shown are the full-resolution answer
+  bool shown_band = false;      // ... and come from the band (full_probabilities holds its probabilities)
+  bool refine_wanted = false;
+  long solve_serial = 0;        // solve() calls: a band computed for an older one is dropped
+  LabelProbabilities full_probabilities;
+  BandStats band_stats;
+  double band_seconds = 0;
+  mutable std::condition_variable full_cv;
+
+  bool has_engine() const { return colorizer || proxied; }
+  /// The Colorizer whose solves the strokes run (the proxy's through a proxy).
+  Colorizer& engine() const { return colorizer ? *colorizer : proxied->proxy_colorizer(); }
+  const Mesh& input_mesh() const { return proxied ? proxied->mesh() : colorizer->mesh(); }
+  const Topology& input_topology() const { return proxied ? proxied->input_topology() : colorizer->topology(); }
+  /// The probabilities (at input resolution) of the colors shown.
+  const LabelProbabilities& probabilities() const {
+    if (!proxied) return colorizer->last_probabilities();
+    return shown_band ? full_probabilities : proxied->probabilities();
+  }
 
   std::vector<HistoryState> history;  // history[cursor] is the current state
   Scribbles scribbles;                // history[cursor], materialized
@@ -153,8 +177,7 @@ struct Session::Impl {
   const std::vector<int>& final_face_labels() const {
     if (!refinement.enabled || face_labels.empty()) return face_labels;
     if (!refined_valid) {
-      refined_face_labels = refine_face_labels(colorizer->mesh(), colorizer->topology(),
-                                               colorizer->last_probabilities(), face_labels, refinement);
+      refined_face_labels = refine_face_labels(input_mesh(), input_topology(), probabilities(), face_labels, refinement);
       refined_valid = true;
     }
     return refined_face_labels;
@@ -176,6 +199,7 @@ struct Session::Impl {
   /// replaced; when anything throws the colorizer gets its previous feature lines back and
   /// the session is unchanged.
   void solve(const Mesh& mesh, const Scribbles& s) {
+    if (proxied) return solve_proxied(mesh, s);
     Colorizer& c = *colorizer;
     std::vector<int> ft = feature_line_triangles(c.mesh(), c.topology(), c.locator(), s);
     const std::vector<int> previous_ft = feature_triangles;
@@ -231,6 +255,91 @@ struct Session::Impl {
       }
       throw;
     }
+  }
+
+  /// solve() through the proxy: the preview now, the band asked of the idle thread. When anything
+  /// throws, the proxy gets the current scribbles' feature lines back and the session is unchanged.
+  void solve_proxied(const Mesh& mesh, const Scribbles& s) {
+    ProxyColorizer& pc = *proxied;
+    try {
+      if (s.strokes.empty()) {
+        pc.set_feature_lines(s);
+        colors = default_colors(mesh);
+        vertex_labels.assign(mesh.num_vertices(), -1);
+        face_labels.clear();
+        label_colors.clear();
+        constrained_vertices = labels = 0;
+        uncolored_vertices = mesh.num_vertices();
+        solve_seconds = 0;
+        full_resolution = true;
+        refine_wanted = false;
+      } else {
+        Coloring out = pc.solve(s);
+        colors = std::move(out.vertex_colors);
+        vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
+        face_labels = std::move(out.face_labels);
+        const Constraints& k = pc.constraints();
+        label_colors = k.label_colors;
+        constrained_vertices = static_cast<int>(k.vertices.size());
+        labels = k.num_labels();
+        uncolored_vertices = out.uncolored_vertices;
+        solve_seconds = out.solve_seconds;
+        full_resolution = false;
+        refine_wanted = true;
+      }
+    } catch (...) {
+      try {
+        pc.set_feature_lines(scribbles);
+      } catch (...) {
+      }
+      throw;
+    }
+    ++solve_serial;
+    refined_valid = false;
+    shown_band = false;
+    full_probabilities = {};
+    colored = true;
+    solve_error.clear();
+    // As at full resolution, for the proxy's own update (its time, not the transfer's).
+    const LabelProbabilities& plp = pc.proxy_colorizer().last_probabilities();
+    if (!s.strokes.empty() && plp.incremental && (pc.timings().proxy_solve >= kRebaseAfterSeconds || plp.approximate))
+      rebase_wanted = true;
+    if (rebase_wanted || refine_wanted) rebase_cv.notify_all();
+    full_cv.notify_all();
+  }
+
+  /// The idle thread's band (lock held on entry and exit; released while the band is solved).
+  void refine_in_background(std::unique_lock<std::mutex>& lock) {
+    if (!proxied || !colored || full_resolution || state != SessionState::Ready) return;
+    if (engine().last_probabilities().approximate) return;  // the rebase's exact answer asks again
+    ProxyColorizer::BandInput input = proxied->band_input();
+    const long serial = solve_serial;
+    lock.unlock();
+    LabelProbabilities lp;
+    Coloring out;
+    BandStats stats;
+    bool ok = true;
+    try {
+      out = proxied->refine(input, &stats, &lp);
+    } catch (const std::exception& e) {
+      std::cerr << "polychrome serve: the full-resolution band failed: " << e.what() << "\n";
+      ok = false;
+    }
+    input = {};
+    lock.lock();
+    if (!ok || serial != solve_serial || stopping) return;  // the scribbles changed: the next band is asked for
+    colors = std::move(out.vertex_colors);
+    vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
+    face_labels = std::move(out.face_labels);
+    refined_valid = false;
+    uncolored_vertices = out.uncolored_vertices;
+    full_probabilities = std::move(lp);
+    band_stats = stats;
+    band_seconds = out.solve_seconds;
+    shown_band = true;
+    full_resolution = true;
+    ++version;
+    full_cv.notify_all();
   }
 
   /// Writes the current scribbles atomically (lock held). A failure is reported in the status,
@@ -325,15 +434,20 @@ void Session::start() {
     Impl& im = *impl_;
     std::unique_lock<std::mutex> lock(im.mutex);
     while (true) {
-      im.rebase_cv.wait(lock, [&] { return im.stopping || im.rebase_wanted; });
+      im.rebase_cv.wait(lock, [&] { return im.stopping || im.rebase_wanted || im.refine_wanted; });
       if (im.stopping) return;
+      if (!im.rebase_wanted) {  // through a proxy: the full-resolution answer of the current scribbles
+        im.refine_wanted = false;
+        im.refine_in_background(lock);
+        continue;
+      }
       im.rebase_wanted = false;
       try {
-        if (im.colorizer) im.colorizer->rebase();
+        if (im.has_engine()) im.engine().rebase();
         // The last colors were an approximate answer: show the exact ones (rebase() cached them)
         // as a new version, which open pages pick up by polling.
-        if (im.colorizer && im.colored && im.state == SessionState::Ready &&
-            im.colorizer->last_probabilities().approximate && !im.colorizer->exact_pending()) {
+        if (im.has_engine() && im.colored && im.state == SessionState::Ready &&
+            im.engine().last_probabilities().approximate && !im.engine().exact_pending()) {
           im.solve(mesh_, im.scribbles);
           ++im.version;
         }
@@ -359,7 +473,7 @@ void Session::preprocess() {
   copt.solver.approximate_large_updates = true;  // a large change answered at once, exact from the idle thread
   {
     std::lock_guard<std::mutex> lock(im.mutex);
-    if (im.state != SessionState::Preprocessing || im.colorizer) return;
+    if (im.state != SessionState::Preprocessing || im.has_engine()) return;
     copt.method = im.method;
     im.refinement = options_.colorizer.refinement;
     im.started = clock_type::now();
@@ -379,20 +493,36 @@ void Session::preprocess() {
     im.fraction = 0;
   }
   std::unique_ptr<Colorizer> c;
+  std::unique_ptr<ProxyColorizer> pc;
   try {
-    c = std::make_unique<Colorizer>(mesh_, copt);
+    if (options_.proxy_faces > 0) {
+      ProxyPathOptions po;
+      po.simplification.target_faces = options_.proxy_faces;
+      po.band = options_.band;
+      pc = std::make_unique<ProxyColorizer>(mesh_, copt, po);
+      copt.progress("locating strokes: topology", 0);  // what every stroke needs at input resolution
+      pc->input_topology();
+      pc->input_locator();
+    } else {
+      c = std::make_unique<Colorizer>(mesh_, copt);
+    }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(im.mutex);
     im.state = SessionState::Error;
     im.error = e.what();
     im.preprocess_seconds = seconds_since(im.started);
     im.ready_cv.notify_all();
+    im.full_cv.notify_all();
     throw;
   }
   std::lock_guard<std::mutex> lock(im.mutex);
   im.preprocess_seconds = seconds_since(im.started);
   im.colorizer = std::move(c);
-  if (im.colorizer->options().method != im.method) im.colorizer->set_method(im.method);
+  im.proxied = std::move(pc);
+  if (im.engine().options().method != im.method) {
+    if (im.proxied) im.proxied->set_method(im.method);
+    else im.colorizer->set_method(im.method);
+  }
   im.state = SessionState::Ready;
   {
     std::lock_guard<std::mutex> plock(im.progress_mutex);
@@ -408,6 +538,7 @@ void Session::preprocess() {
     im.solve_error = e.what();
   }
   im.ready_cv.notify_all();
+  im.full_cv.notify_all();
 }
 
 bool Session::wait_ready(double timeout_seconds) const {
@@ -447,6 +578,23 @@ std::string Session::status_json() const {
                {"triangles", mesh_.num_triangles()}};
   j["method"] = method_name(im.method);
   j["version"] = im.version;
+  // "preview": the proxy's answer is shown, the full-resolution one is being computed.
+  j["resolution"] = im.full_resolution ? "full" : "preview";
+  if (im.proxied) {
+    const Proxy& px = im.proxied->proxy();
+    const ProxyTimings& pt = im.proxied->timings();
+    j["proxy"] = {{"faces", px.mesh.num_faces()},
+                  {"vertices", px.mesh.num_vertices()},
+                  {"simplify", pt.simplify},
+                  {"preprocess", pt.preprocess},
+                  {"transfer_map", pt.transfer_map},
+                  {"proxy_solve", pt.proxy_solve},
+                  {"transfer", pt.transfer},
+                  {"band_vertices", im.band_stats.band_vertices},
+                  {"band_seconds", im.band_seconds}};
+  } else {
+    j["proxy"] = options_.proxy_faces > 0 ? json{{"faces", options_.proxy_faces}} : json(nullptr);
+  }
   j["strokes"] = s.strokes.size();
   j["feature_lines"] = s.feature_lines.size();
   j["colored"] = im.colored;
@@ -463,8 +611,8 @@ std::string Session::status_json() const {
   } else {
     t["preprocess"] = im.preprocess_seconds;
   }
-  if (im.colorizer) {
-    const PreprocessTimings& p = im.colorizer->timings();
+  if (im.has_engine()) {
+    const PreprocessTimings& p = im.engine().timings();
     t["stages"] = {{"curvature", p.curvature}, {"descriptors", p.descriptors}, {"distances", p.distances},
                    {"valleys", p.valleys},       {"field", p.field},             {"weights", p.weights},
                    {"factorization", p.factor},  {"total", p.total}};
@@ -490,6 +638,20 @@ Scribbles Session::scribbles() const {
 long Session::version() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->version;
+}
+
+bool Session::full_resolution(long* version) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (version) *version = impl_->version;
+  return impl_->full_resolution;
+}
+
+bool Session::wait_full_resolution(double timeout_seconds) const {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  const Impl& im = *impl_;
+  auto done = [&] { return im.state == SessionState::Error || (im.state == SessionState::Ready && im.colored && im.full_resolution); };
+  im.full_cv.wait_for(lock, std::chrono::duration<double>(timeout_seconds), done);
+  return im.state == SessionState::Ready && done();
 }
 
 Method Session::method() const {
@@ -524,18 +686,18 @@ std::vector<std::int32_t> Session::vertex_labels(long* version) const {
 const std::string& Session::mesh_hash() const { return impl_->mesh_hash; }
 std::string Session::labels_json() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  if (!impl_->has_engine()) throw NotReadyError("the mesh is still being preprocessed");
   return json{{"version", impl_->version}, {"labels", impl_->label_colors}, {"face_labels", impl_->final_face_labels()}}.dump();
 }
 
 std::string Session::uncertainty_json() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   const Impl& im = *impl_;
-  if (!im.colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  if (!im.has_engine()) throw NotReadyError("the mesh is still being preprocessed");
   json regions = json::array();
   std::vector<double> margin;
   if (!im.face_labels.empty()) {
-    const LabelMargin lm = label_margin(mesh_, im.colorizer->topology(), im.colorizer->last_probabilities());
+    const LabelMargin lm = label_margin(mesh_, im.input_topology(), im.probabilities());
     margin = lm.margin;
     for (const UncertainRegion& r : lm.regions)
       regions.push_back({{"center", {r.center.x(), r.center.y(), r.center.z()}},
@@ -551,9 +713,30 @@ std::string Session::uncertainty_json() const {
 
 std::vector<int> Session::valley_triangles() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
-  const std::vector<char>& flags = impl_->colorizer->valley_triangles();
+  const Impl& im = *impl_;
+  if (!im.has_engine()) throw NotReadyError("the mesh is still being preprocessed");
+  const std::vector<char>& flags = im.engine().valley_triangles();
   std::vector<int> out;
+  if (im.proxied) {
+    // The proxy's valleys at input resolution: the triangles whose corners all read most from
+    // a corner of a proxy valley triangle (a band about one proxy triangle wide).
+    const Mesh& pm = im.proxied->proxy().mesh;
+    std::vector<char> on(pm.num_vertices(), 0);
+    for (size_t t = 0; t < flags.size(); ++t)
+      if (flags[t])
+        for (int k = 0; k < 3; ++k) on[pm.triangles[t][k]] = 1;
+    const TransferMap& map = im.proxied->transfer_map();
+    auto marked = [&](int v) {
+      const auto& w = map.weights[v];
+      const int k = static_cast<int>(std::max_element(w.begin(), w.end()) - w.begin());
+      return map.corners[v][k] >= 0 && on[map.corners[v][k]];
+    };
+    for (int t = 0; t < mesh_.num_triangles(); ++t) {
+      const Tri& tr = mesh_.triangles[t];
+      if (marked(tr[0]) && marked(tr[1]) && marked(tr[2])) out.push_back(t);
+    }
+    return out;
+  }
   for (size_t t = 0; t < flags.size(); ++t)
     if (flags[t]) out.push_back(static_cast<int>(t));
   return out;
@@ -567,7 +750,7 @@ std::string Session::export_mesh(const std::string& format) const {
 Session::RegionsInput Session::regions_input() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   const Impl& im = *impl_;
-  if (!im.colorizer) throw NotReadyError("the mesh is still being preprocessed");
+  if (!im.has_engine()) throw NotReadyError("the mesh is still being preprocessed");
   if (!im.colored) throw NotReadyError("the current scribbles have no propagation: " + im.solve_error);
   RegionsInput r;
   r.colors = im.colors;
@@ -578,7 +761,7 @@ Session::RegionsInput Session::regions_input() const {
     r.probabilities.uncolored = mesh_.num_vertices();
     return r;
   }
-  r.probabilities = im.colorizer->last_probabilities();
+  r.probabilities = im.probabilities();
   r.face_labels = im.final_face_labels();
   std::vector<std::string> names;
   for (const Stroke& st : s.strokes) {
@@ -667,12 +850,16 @@ void Session::set_method(Method m) {
   std::lock_guard<std::mutex> lock(im.mutex);
   if (m == im.method) return;
   const Method previous = im.method;
-  if (im.colorizer) {
-    im.colorizer->set_method(m);
+  if (im.has_engine()) {
+    auto set = [&im](Method x) {
+      if (im.proxied) im.proxied->set_method(x);
+      else im.colorizer->set_method(x);
+    };
+    set(m);
     try {
       im.solve(mesh_, im.current());
     } catch (...) {
-      im.colorizer->set_method(previous);
+      set(previous);
       throw;
     }
   }

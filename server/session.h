@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "polychrome/mesh.h"
+#include "polychrome/multires/band_refinement.h"
 #include "polychrome/propagation/colorizer.h"
 #include "polychrome/scribbles.h"
 
@@ -22,6 +23,13 @@ struct SessionOptions {
   std::string session_dir;         ///< scribbles.json is saved here after each change ("": not saved)
   ColorizerOptions colorizer;      ///< method and weights; `progress` is chained after the session's own
   size_t history_limit = 1000;     ///< scribble states kept for undo
+  /// > 0: the session works through a proxy of this many triangles (src/multires, README "The
+  /// interactive app"): the proxy is preprocessed, each change is solved on it and transferred to
+  /// every vertex (a *preview* version), and the idle thread re-solves the band around the region
+  /// borders at input resolution and publishes that as a later *full-resolution* version (what
+  /// `colorize --proxy` writes). 0: everything at full resolution.
+  int proxy_faces = 0;
+  BandOptions band;  ///< the full-resolution band of the proxy path
 };
 
 /// Where the preprocessing is.
@@ -89,8 +97,15 @@ class Session {
   void set_method(Method m);
   Method method() const;
 
-  /// Monotone counter of committed changes (scribbles, undo, redo, method).
+  /// Monotone counter of committed changes (scribbles, undo, redo, method) and of answers
+  /// published later for the same scribbles (exact after approximate, full resolution after a preview).
   long version() const;
+  /// Through a proxy: whether the colors shown are the full-resolution answer (false: the proxy's
+  /// preview, the full-resolution one is being computed). Always true at full resolution.
+  bool full_resolution(long* version = nullptr) const;
+  /// Waits until the colors shown are the full-resolution answer of the current scribbles, at
+  /// most `timeout_seconds`; true when they are.
+  bool wait_full_resolution(double timeout_seconds) const;
   /// #V × 3 bytes: the current vertex colors as RGB8 (the mesh's own / #808080 without strokes).
   std::vector<std::uint8_t> colors_rgb8(long* version = nullptr) const;
   /// The current colors in [0,1], as written by the CLI.

@@ -15,6 +15,8 @@
 #include "http_server.h"
 #include "polychrome/error.h"
 #include "polychrome/io/read_mesh.h"
+#include "polychrome/memory_budget.h"
+#include "polychrome/multires/proxy_budget.h"
 #include "polychrome/scribbles.h"
 #include "session.h"
 #include "session_store.h"
@@ -26,6 +28,7 @@ namespace fs = std::filesystem;
 
 struct ServeArgs {
   std::string mesh, scribbles, host = "127.0.0.1", session_dir, web_dir;
+  std::string proxy = "auto";  // auto | off | a face count | a fraction below 1
   int port = 8765;
   bool basic = false, log = false;
 };
@@ -41,6 +44,16 @@ int run_serve(const ServeArgs& a) {
   const bool demo = a.mesh.empty();
   const std::string mesh_path = demo ? default_demo_mesh() : a.mesh;
   Mesh mesh = read_mesh(mesh_path);
+  // --proxy: 0 full resolution, else the proxy's triangles (README, "The interactive app").
+  int proxy_faces = 0;
+  if (a.proxy == "auto") {
+    proxy_faces = interactive_proxy_faces(mesh, available_memory_bytes());
+  } else if (a.proxy == "off") {
+    check_memory_budget(mesh, mesh_path);
+  } else {
+    const double x = std::stod(a.proxy);  // checked by the option's validator
+    proxy_faces = x < 1 ? std::max(1, static_cast<int>(x * mesh.num_triangles())) : static_cast<int>(x);
+  }
 
   const std::string dir = a.session_dir.empty() ? server::default_session_dir(mesh_path) : a.session_dir;
   Scribbles initial;
@@ -75,6 +88,7 @@ int run_serve(const ServeArgs& a) {
   so.session_dir = dir;
   so.colorizer.method = a.basic ? Method::Basic : Method::Full;
   so.colorizer.progress = stderr_progress(common().quiet);
+  so.proxy_faces = proxy_faces;
 
   server::Session session(std::move(mesh), std::move(initial), so);
   server::HttpOptions ho;
@@ -89,6 +103,12 @@ int run_serve(const ServeArgs& a) {
     std::cerr << "polychrome serve: " << mesh_path << " (" << session.mesh().num_vertices() << " vertices, "
               << session.mesh().num_faces() << " faces)\n"
               << "polychrome serve: scribbles: " << origin << "\n"
+              << "polychrome serve: "
+              << (proxy_faces > 0 ? "through a proxy of " + std::to_string(proxy_faces) +
+                                        " faces: each stroke shows the proxy's preview, then the full-resolution "
+                                        "answer (--proxy)"
+                                  : std::string("full resolution (--proxy)"))
+              << "\n"
               << "polychrome serve: session folder: " << dir << "\n"
               << "polychrome serve: app: " << (http.web_dir().empty() ? "not built (see /)" : http.web_dir())
               << "\npolychrome serve: open " << http.url() << " — Ctrl+C stops\n";
@@ -145,6 +165,13 @@ Register reg{{"serve",
                                "source tree's web/dist)");
                 sub.add_flag("--basic", a->basic, "Start with the Section 3 method (the app can switch)");
                 sub.add_flag("--log", a->log, "One line per request on stderr");
+                sub.add_option("--proxy", a->proxy,
+                               "Work through a simplified proxy (README, \"The interactive app\"): 'auto' (default) "
+                               "above 1M triangles or when the full resolution does not fit in memory (a 400K-face "
+                               "proxy, smaller if memory asks), 'off' never, or the proxy's face count (a fraction "
+                               "below 1 of the mesh's). Each stroke shows the proxy's answer transferred to the "
+                               "mesh (\"preview\"), then the band around the borders re-solved at full resolution")
+                    ->check(CLI::IsMember({"auto", "off"}) | CLI::Range(1e-6, 2e9));
                 sub.footer(
                     "The URL (http://HOST:PORT/) is the first line of stdout. Endpoints: GET /api/status, "
                     "GET|PUT /api/scribbles (?version=N: 409 when stale), POST /api/undo, POST /api/redo, "

@@ -19,4 +19,10 @@ int auto_proxy_faces(const Mesh& mesh, size_t available, int labels, const Proxy
   return static_cast<int>(std::clamp(fit, 1000.0, double(std::min<size_t>(size_t(options.max_faces), nt))));
 }
 
+int interactive_proxy_faces(const Mesh& mesh, size_t available, int labels, const ProxyBudgetOptions& options) {
+  const int fit = auto_proxy_faces(mesh, available, labels, options);
+  if (fit == 0 && mesh.num_triangles() <= options.interactive_above) return 0;
+  return fit == 0 ? options.interactive_faces : std::min(fit, options.interactive_faces);
+}
+
 }  // namespace polychrome

@@ -68,6 +68,7 @@ ProxyColorizer::ProxyColorizer(const Mesh& mesh, const ColorizerOptions& options
   s.mesh = &mesh;
   s.options = options;
   s.proxy_options = proxy;
+  if (options.progress) options.progress("proxy: simplifying", 0);
   s.proxy = simplify_to_proxy(mesh, proxy.simplification);
   s.timings.simplify = s.proxy.seconds;
   auto t0 = std::chrono::steady_clock::now();
@@ -75,6 +76,7 @@ ProxyColorizer::ProxyColorizer(const Mesh& mesh, const ColorizerOptions& options
   on_proxy.refinement.enabled = false;  // the proxy's face labels are not used: the cut runs at input resolution
   s.colorizer = std::make_unique<Colorizer>(s.proxy.mesh, on_proxy);
   s.timings.preprocess = seconds_since(t0);
+  if (options.progress) options.progress("proxy: transfer map", 0);
   s.map = proxy_transfer_map(mesh, s.proxy, s.colorizer->locator());
   s.timings.transfer_map = s.map.seconds;
 }
@@ -83,20 +85,40 @@ ProxyColorizer::~ProxyColorizer() = default;
 ProxyColorizer::ProxyColorizer(ProxyColorizer&&) noexcept = default;
 ProxyColorizer& ProxyColorizer::operator=(ProxyColorizer&&) noexcept = default;
 
-Coloring ProxyColorizer::solve(const Scribbles& scribbles) {
+const Topology& ProxyColorizer::input_topology() {
   Impl& s = *impl_;
-  const auto t0 = std::chrono::steady_clock::now();
-  validate_scribbles(scribbles, *s.mesh);
   if (!s.topo) s.topo = std::make_unique<Topology>(build_topology(*s.mesh));
+  return *s.topo;
+}
+
+const SurfaceLocator& ProxyColorizer::input_locator() {
+  Impl& s = *impl_;
   if (!s.locator) s.locator = std::make_unique<SurfaceLocator>(*s.mesh);
-  Constraints c = scribble_constraints(*s.mesh, *s.topo, *s.locator, scribbles);
+  return *s.locator;
+}
+
+void ProxyColorizer::set_feature_lines(const Scribbles& scribbles) {
+  Impl& s = *impl_;
   // Feature lines are located on the proxy (their triangles are the proxy's valleys).
   Scribbles fl;
   for (const FeatureLine& f : scribbles.feature_lines) fl.feature_lines.push_back({as_positions(*s.mesh, f.points)});
   std::vector<int> ft = feature_line_triangles(s.proxy.mesh, s.colorizer->topology(), s.colorizer->locator(), fl);
   s.colorizer->set_feature_triangles(ft);
+}
+
+void ProxyColorizer::set_method(Method m) {
+  impl_->colorizer->set_method(m);
+  impl_->options.method = m;
+}
+
+Coloring ProxyColorizer::solve(const Scribbles& scribbles, bool face_labels) {
+  Impl& s = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  validate_scribbles(scribbles, *s.mesh);
+  Constraints c = scribble_constraints(*s.mesh, input_topology(), input_locator(), scribbles);
+  set_feature_lines(scribbles);
   s.timings.constraints = seconds_since(t0);
-  Coloring out = solve(c);
+  Coloring out = solve(c, face_labels);
   out.solve_seconds = seconds_since(t0);
   return out;
 }
@@ -122,22 +144,61 @@ Coloring ProxyColorizer::solve(const Constraints& constraints, bool face_labels)
   return out;
 }
 
-Coloring ProxyColorizer::refine() {
-  Impl& s = *impl_;
+ProxyColorizer::BandInput ProxyColorizer::band_input() const {
+  const Impl& s = *impl_;
+  BandInput in;
+  in.transferred = s.lp;
+  in.constraints = s.constraints;
+  if (s.options.method == Method::Full) in.field = s.colorizer->field();
+  in.options = s.options;
+  return in;
+}
+
+namespace {
+
+/// refine_band with the proxy's field, then colors and face labels (the cut when enabled).
+Coloring refine_from(const Mesh& mesh, const Proxy& proxy, const TransferMap& map, const Topology* topo,
+                     const BandOptions& band, const LabelProbabilities& transferred, const Constraints& constraints,
+                     const std::vector<Vec3>& field, const ColorizerOptions& options, BandStats* stats,
+                     LabelProbabilities* probabilities) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Vec3>& field = s.colorizer->field();
-  const TransferMap& map = s.map;
   const FieldAt field_at = [&field, &map](int v) {
     Vec3 f = Vec3::Zero();
     for (int k = 0; k < 3; ++k)
       if (map.corners[v][k] >= 0) f += map.weights[v][k] * field[map.corners[v][k]];
     return f;
   };
-  s.lp = refine_band(*s.mesh, s.lp, s.constraints, s.options, s.proxy_options.band, s.proxy.mesh.num_triangles(),
-                     s.options.method == Method::Full ? field_at : FieldAt{}, &s.band);
+  const bool full = options.method == Method::Full && !field.empty();
+  LabelProbabilities lp = refine_band(mesh, transferred, constraints, options, band, proxy.mesh.num_triangles(),
+                                      full ? field_at : FieldAt{}, stats);
+  Coloring out = coloring_from_probabilities(mesh, constraints, lp, true);
+  if (options.refinement.enabled && topo)
+    out.face_labels = refine_face_labels(mesh, *topo, lp, out.face_labels, options.refinement);
+  out.solve_seconds = seconds_since(t0);
+  *probabilities = std::move(lp);
+  return out;
+}
+
+}  // namespace
+
+Coloring ProxyColorizer::refine(const BandInput& in, BandStats* stats, LabelProbabilities* probabilities) const {
+  const Impl& s = *impl_;
+  LabelProbabilities lp;
+  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band, in.transferred,
+                             in.constraints, in.field, in.options, stats, &lp);
+  if (probabilities) *probabilities = std::move(lp);
+  return out;
+}
+
+Coloring ProxyColorizer::refine() {
+  Impl& s = *impl_;
+  LabelProbabilities lp;
+  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band, s.lp, s.constraints,
+                             s.colorizer->field(), s.options, &s.band, &lp);
+  s.lp = std::move(lp);
   s.timings.band_preprocess = s.band.preprocess_seconds;
   s.timings.band_solve = s.band.solve_seconds;
-  return s.finish(seconds_since(t0));
+  return out;
 }
 
 Coloring ProxyColorizer::colorize(const Scribbles& scribbles) {

@@ -17,6 +17,7 @@
 #include "polychrome/multires/probability_transfer.h"
 #include "polychrome/multires/proxy_simplification.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/topology.h"
 
 namespace polychrome {
 
@@ -38,8 +39,13 @@ class ProxyColorizer {
   ProxyColorizer(ProxyColorizer&&) noexcept;
   ProxyColorizer& operator=(ProxyColorizer&&) noexcept;
 
-  /// Strokes on the input mesh → the proxy solve, transferred to every input vertex.
-  Coloring solve(const Scribbles& scribbles);
+  /// Strokes on the input mesh → the proxy solve, transferred to every input vertex (face_labels
+  /// as below).
+  Coloring solve(const Scribbles& scribbles, bool face_labels = true);
+  /// The scribbles' hand-drawn feature lines, located on the proxy (solve(Scribbles) does this).
+  void set_feature_lines(const Scribbles& scribbles);
+  /// Section 3 or the full method, for the proxy's solves and the band.
+  void set_method(Method m);
   /// The same from constraints on the input mesh (no feature lines). face_labels = false skips
   /// the face labels (a pass over every face: the app's per-stroke display needs vertex colors only).
   Coloring solve(const Constraints& constraints, bool face_labels = true);
@@ -47,6 +53,24 @@ class ProxyColorizer {
   Coloring refine();
   /// solve() then refine().
   Coloring colorize(const Scribbles& scribbles);
+
+  /// What refine() reads, copied: the app's session computes the band in its idle thread, outside
+  /// its lock, while strokes go on changing this session (server/session.cpp).
+  struct BandInput {
+    LabelProbabilities transferred;
+    Constraints constraints;
+    std::vector<Vec3> field;  ///< the proxy's feature-line field (#Vp; empty for the basic method)
+    ColorizerOptions options;
+  };
+  BandInput band_input() const;
+  /// refine() on a copy: reads nothing of this session but what never changes after construction
+  /// (the mesh, the proxy, the transfer map), so it may run beside solve(). The refined
+  /// probabilities go to *probabilities when given.
+  Coloring refine(const BandInput& in, BandStats* stats = nullptr, LabelProbabilities* probabilities = nullptr) const;
+
+  /// The input mesh's topology and surface locator (stroke location), built on first use.
+  const Topology& input_topology();
+  const SurfaceLocator& input_locator();
 
   const Mesh& mesh() const;
   const Proxy& proxy() const;
