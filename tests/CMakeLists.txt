@@ -35,6 +35,7 @@ foreach(stage ${STAGES})
         target_link_libraries(test_${stage} PRIVATE polychrome_server)
         pkg_check_modules(HTTPLIB_T REQUIRED IMPORTED_TARGET cpp-httplib)
         target_link_libraries(test_${stage} PRIVATE PkgConfig::HTTPLIB_T)
+        add_dependencies(test_${stage} polychrome)  # proxy_session_test compares with `colorize --proxy`
       endif()
       gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${stage})
     endif()

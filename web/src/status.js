@@ -22,6 +22,8 @@ export function showStatus(st) {
   app.status = st;
   document.body.dataset.state = app.online ? st.state : 'unreachable';
   document.body.dataset.version = st.version;
+  // Through a proxy (serve --proxy): "preview" while the full-resolution answer is computed.
+  document.body.dataset.resolution = st.resolution || 'full';
   const m = st.mesh;
   const parts = [];
   if (!app.online) parts.push('SERVER UNREACHABLE — retrying');
@@ -33,6 +35,9 @@ export function showStatus(st) {
     parts.push(`preprocessing failed: ${st.error}`);
   } else {
     parts.push('ready');
+    if (st.proxy && st.strokes) {
+      parts.push(st.resolution === 'preview' ? `preview (proxy) — ${st.proxy.faces.toLocaleString()}-face proxy, full resolution follows` : 'full resolution');
+    }
   }
   parts.push(`${m.name}: ${m.vertices.toLocaleString()} vertices, ${m.faces.toLocaleString()} faces`);
   parts.push(`${st.strokes} strokes, ${st.feature_lines} feature lines, ${st.labels} colors`);
