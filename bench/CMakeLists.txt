@@ -7,3 +7,7 @@ add_executable(polychrome_bench_proxy proxy_table.cpp)
 target_link_libraries(polychrome_bench_proxy PRIVATE polychrome_core)
 target_compile_definitions(polychrome_bench_proxy PRIVATE POLYCHROME_SHARED_DIR="${POLYCHROME_SHARED_DIR}")
 set_target_properties(polychrome_bench_proxy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+if(TARGET polychrome_server)  # the second table: strokes through the app's session
+  target_link_libraries(polychrome_bench_proxy PRIVATE polychrome_server nlohmann_json::nlohmann_json)
+  target_compile_definitions(polychrome_bench_proxy PRIVATE POLYCHROME_BENCH_SESSION)
+endif()

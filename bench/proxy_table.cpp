@@ -10,6 +10,14 @@
 //   build/polychrome_bench_proxy                      1.6M and 6.4M rows, proxy of 400K faces
 //   build/polychrome_bench_proxy --only nefertiti-x64 --proxy-faces 200000
 //   build/polychrome_bench_proxy --huge --only nefertiti-x256   (25.6M faces; --proxy-faces 0: automatic)
+//   build/polychrome_bench_proxy --session-only                 the second table alone
+//
+// The second table measures the same strokes through the app's session (server::Session with
+// proxy_faces, what `serve --proxy` runs), in its own child process per row: the time until the
+// page can paint, each change's answer (the preview: proxy solve, transfer, colors), in wall and
+// CPU time (user + system of all threads) with the load average beside it, and the time until
+// the full-resolution version (the band) is published. Each measured change starts after the
+// previous one's full-resolution answer, so that the idle thread's band does not run beside it.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,6 +39,11 @@
 #include "polychrome/scribbles.h"
 #include "polychrome/topology.h"
 #include "bench_support.h"
+#ifdef POLYCHROME_BENCH_SESSION
+#include <nlohmann/json.hpp>
+
+#include "session.h"
+#endif
 
 using namespace polychrome;
 using polychrome::bench::make_strokes;
@@ -148,6 +161,113 @@ Row measure(const std::string& path, int subdivisions, int proxy_faces) {
   return r;
 }
 
+double cpu_seconds() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+double load_average() {
+  double l = -1;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
+}
+
+struct SessionRow {
+  int faces = 0, proxy_faces = 0, band_vertices = 0;
+  double ready = 0, first = 0, first_cpu = 0, first_full = 0;
+  double add = 0, add_cpu = 0, add_proxy = 0, add_full = 0, undo = 0, undo_cpu = 0, remove = 0, remove_cpu = 0;
+  double load = 0, peak_mib = 0;
+};
+static_assert(std::is_trivially_copyable_v<SessionRow>);
+
+#ifdef POLYCHROME_BENCH_SESSION
+SessionRow measure_session(const std::string& path, int subdivisions, int proxy_faces) {
+  SessionRow r;
+  Mesh mesh = read_mesh(path);
+  for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
+  r.faces = mesh.num_triangles();
+  Scribbles ten, eleven, other;
+  {
+    const Topology topo = build_topology(mesh);
+    eleven = make_strokes(mesh, topo, 11, 7);
+    ten = eleven, other = eleven;
+    ten.strokes.pop_back();
+    other.strokes.erase(other.strokes.begin());
+  }
+  server::SessionOptions so;
+  so.mesh_name = "bench";
+  so.proxy_faces = proxy_faces > 0 ? proxy_faces : auto_proxy_faces(mesh, available_memory_bytes(), 4);
+  if (so.proxy_faces <= 0) so.proxy_faces = 400000;
+  server::Session session(std::move(mesh), {}, so);
+  double t0 = now();
+  session.start();
+  if (!session.wait_ready(3600)) throw std::runtime_error("the session's preprocessing failed");
+  r.ready = now() - t0;
+  const auto proxy_info = [&session](const char* key) {
+    const nlohmann::json st = nlohmann::json::parse(session.status_json());
+    return st["proxy"].contains(key) ? st["proxy"][key].get<double>() : 0.0;
+  };
+  r.proxy_faces = static_cast<int>(proxy_info("faces"));
+  // One change, timed in wall and CPU; then the wait for its full-resolution version.
+  auto change = [&](const Scribbles& s, double& wall, double& cpu, double* full) {
+    if (!session.wait_full_resolution(3600)) throw std::runtime_error("no full-resolution answer");
+    const double c0 = cpu_seconds(), w0 = now();
+    session.set_scribbles(s);
+    wall = now() - w0;
+    cpu = cpu_seconds() - c0;
+    if (full) {
+      if (!session.wait_full_resolution(3600)) throw std::runtime_error("no full-resolution answer");
+      *full = now() - w0;
+    }
+  };
+  r.load = load_average();
+  change(ten, r.first, r.first_cpu, &r.first_full);
+  change(eleven, r.add, r.add_cpu, &r.add_full);
+  r.add_proxy = proxy_info("proxy_solve");
+  r.band_vertices = static_cast<int>(proxy_info("band_vertices"));
+  change(ten, r.undo, r.undo_cpu, nullptr);
+  change(eleven, r.undo, r.undo_cpu, nullptr);  // back to 11 strokes; the undo row is the next one
+  change(ten, r.undo, r.undo_cpu, nullptr);
+  change(eleven, r.remove, r.remove_cpu, nullptr);
+  change(other, r.remove, r.remove_cpu, nullptr);
+  r.load = 0.5 * (r.load + load_average());
+  session.wait_full_resolution(3600);
+  return r;
+}
+#endif
+
+/// Runs f() in a child process (each row's memory its own); false when it failed.
+template <class Result, class F>
+bool in_child(const char* name, F f, Result& r, double& peak_mib) {
+  int pipefd[2];
+  if (pipe(pipefd) != 0) return false;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(pipefd[0]);
+    Result x;
+    try {
+      x = f();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: %s\n", name, e.what());
+      _exit(1);
+    }
+    if (write(pipefd[1], &x, sizeof(Result)) != static_cast<ssize_t>(sizeof(Result))) _exit(1);
+    _exit(0);
+  }
+  close(pipefd[1]);
+  const ssize_t got = read(pipefd[0], &r, sizeof(Result));
+  close(pipefd[0]);
+  int status = 0;
+  struct rusage ru {};
+  wait4(pid, &status, 0, &ru);
+  peak_mib = ru.ru_maxrss / 1024.0;
+  return got == static_cast<ssize_t>(sizeof(Result)) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -155,12 +275,15 @@ int main(int argc, char** argv) {
   bool huge = false;
   std::string only;
   int proxy_faces = 400000;
+  bool session_only = false, no_session = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--huge")) huge = true;
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--proxy-faces") && i + 1 < argc) proxy_faces = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--session-only")) session_only = true;
+    else if (!std::strcmp(argv[i], "--no-session")) no_session = true;
     else {
-      std::fprintf(stderr, "usage: polychrome_bench_proxy [--only NAME] [--proxy-faces N (0: automatic)] [--huge]\n");
+      std::fprintf(stderr, "usage: polychrome_bench_proxy [--only NAME] [--proxy-faces N (0: automatic)] [--huge] [--session-only | --no-session]\n");
       return 2;
     }
   }
@@ -175,53 +298,69 @@ int main(int argc, char** argv) {
     bool huge;
   };
   const Case cases[] = {{"nefertiti-x16", 2, false}, {"nefertiti-x64", 3, false}, {"nefertiti-x256", 4, true}};
-  std::printf("%-15s %9s %8s | %6s %6s | %8s %6s %6s %6s | %6s %6s %6s | %7s %6s %6s | %6s %6s %6s %6s | %6s\n", "mesh",
-              "faces", "verts", "gen", "genMiB", "proxy", "simpl", "prep", "map", "first", "proxy", "xfer", "band V", "bprep",
-              "bsolve", "add", "proxy", "undo", "rm", "peak");
-  std::printf("%-15s %9s %8s | %6s %6s | %8s %6s %6s %6s | %6s %6s %6s | %7s %6s %6s | %6s %6s %6s %6s | %6s\n", "", "", "",
-              "s", "MiB", "faces", "s", "s", "s", "s", "s", "s", "", "s", "s", "ms", "ms", "ms", "ms", "MiB");
-  for (const Case& k : cases) {
-    if (k.huge && !huge) continue;
-    if (!only.empty() && only != k.name) continue;
-    int pipefd[2];
-    if (pipe(pipefd) != 0) return 1;
-    const pid_t pid = fork();
-    if (pid == 0) {
-      close(pipefd[0]);
+  if (!session_only) {
+    std::printf("%-15s %9s %8s | %6s %6s | %8s %6s %6s %6s | %6s %6s %6s | %7s %6s %6s | %6s %6s %6s %6s | %6s\n", "mesh",
+                "faces", "verts", "gen", "genMiB", "proxy", "simpl", "prep", "map", "first", "proxy", "xfer", "band V", "bprep",
+                "bsolve", "add", "proxy", "undo", "rm", "peak");
+    std::printf("%-15s %9s %8s | %6s %6s | %8s %6s %6s %6s | %6s %6s %6s | %7s %6s %6s | %6s %6s %6s %6s | %6s\n", "", "", "",
+                "s", "MiB", "faces", "s", "s", "s", "s", "s", "s", "", "s", "s", "ms", "ms", "ms", "ms", "MiB");
+    for (const Case& k : cases) {
+      if (k.huge && !huge) continue;
+      if (!only.empty() && only != k.name) continue;
       Row r;
-      try {
-        r = measure((data / "nefertiti.obj").string(), k.subdiv, proxy_faces);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "%s: %s\n", k.name, e.what());
-        _exit(1);
+      double peak = 0;
+      if (!in_child(k.name, [&] { return measure((data / "nefertiti.obj").string(), k.subdiv, proxy_faces); }, r, peak)) {
+        std::printf("%-15s failed\n", k.name);
+        continue;
       }
-      if (write(pipefd[1], &r, sizeof(Row)) != static_cast<ssize_t>(sizeof(Row))) _exit(1);
-      _exit(0);
+      r.peak_mib = peak;
+      std::printf("%-15s %9d %8d | %6.1f %6.0f | %8d %6.1f %6.1f %6.1f | %6.2f %6.2f %6.2f | %7d %6.1f %6.2f | %6.1f %6.1f %6.1f %6.1f | %6.0f\n",
+                  k.name, r.faces, r.vertices, r.generate, r.mesh_rss, r.proxy_faces, r.simplify, r.preprocess, r.transfer_map,
+                  r.first, r.first_proxy, r.first_transfer, r.band_vertices, r.band_pre, r.band_solve, 1000 * r.add,
+                  1000 * r.add_proxy, 1000 * r.undo, 1000 * r.remove, r.peak_mib);
+      std::fflush(stdout);
     }
-    close(pipefd[1]);
-    Row r;
-    const ssize_t got = read(pipefd[0], &r, sizeof(Row));
-    close(pipefd[0]);
-    int status = 0;
-    struct rusage ru {};
-    wait4(pid, &status, 0, &ru);
-    if (got != static_cast<ssize_t>(sizeof(Row)) || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      std::printf("%-15s failed\n", k.name);
-      continue;
-    }
-    r.peak_mib = ru.ru_maxrss / 1024.0;
-    std::printf("%-15s %9d %8d | %6.1f %6.0f | %8d %6.1f %6.1f %6.1f | %6.2f %6.2f %6.2f | %7d %6.1f %6.2f | %6.1f %6.1f %6.1f %6.1f | %6.0f\n",
-                k.name, r.faces, r.vertices, r.generate, r.mesh_rss, r.proxy_faces, r.simplify, r.preprocess, r.transfer_map,
-                r.first, r.first_proxy, r.first_transfer, r.band_vertices, r.band_pre, r.band_solve, 1000 * r.add,
-                1000 * r.add_proxy, 1000 * r.undo, 1000 * r.remove, r.peak_mib);
-    std::fflush(stdout);
   }
+#ifdef POLYCHROME_BENCH_SESSION
+  if (!no_session) {
+    std::printf("\nthrough the app's session (server::Session, serve --proxy): wall ms / CPU ms, load = 1-min load average\n");
+    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s | %13s %13s | %5s %6s\n", "mesh", "faces", "proxy", "ready",
+                "first", "full", "add", "proxy", "full", "undo", "rm", "load", "peak");
+    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s | %13s %13s | %5s %6s\n", "", "", "faces", "s", "ms wall/cpu",
+                "s", "ms wall/cpu", "ms", "s", "ms wall/cpu", "ms wall/cpu", "", "MiB");
+    for (const Case& k : cases) {
+      if (k.huge && !huge) continue;
+      if (!only.empty() && only != k.name) continue;
+      SessionRow r;
+      double peak = 0;
+      if (!in_child(k.name, [&] { return measure_session((data / "nefertiti.obj").string(), k.subdiv, proxy_faces); }, r,
+                    peak)) {
+        std::printf("%-15s failed\n", k.name);
+        continue;
+      }
+      auto wc = [](double w, double c) {
+        static char buf[4][32];
+        static int i = 0;
+        i = (i + 1) % 4;
+        std::snprintf(buf[i], sizeof buf[i], "%6.0f/%-6.0f", 1000 * w, 1000 * c);
+        return buf[i];
+      };
+      std::printf("%-15s %9d %8d | %6.1f | %13s %6.1f | %13s %6.0f %6.1f | %13s %13s | %5.1f %6.0f\n", k.name, r.faces,
+                  r.proxy_faces, r.ready, wc(r.first, r.first_cpu), r.first_full, wc(r.add, r.add_cpu), 1000 * r.add_proxy,
+                  r.add_full, wc(r.undo, r.undo_cpu), wc(r.remove, r.remove_cpu), r.load, peak);
+      std::fflush(stdout);
+    }
+  }
+#endif
   std::printf(
       "\ngen: reading + subdividing the mesh, genMiB its resident size; proxy: the proxy's triangles; simpl: meshopt_simplify\n"
       "(+ components); prep: the proxy's preprocessing; map: the transfer map (closest proxy point of every vertex); first:\n"
       "the first solve with 10 strokes (proxy solve + transfer + colors at input resolution), proxy and xfer its parts;\n"
       "band V: vertices re-solved at input resolution, bprep the band sub-mesh's preprocessing, bsolve its solve; add:\n"
       "one more stroke through the proxy, vertex colors at input resolution (proxy: the proxy solve in it), undo:\n"
-      "remove it again, rm: remove another stroke; peak: the whole run's peak resident memory (generation included).\n");
+      "remove it again, rm: remove another stroke; peak: the whole run's peak resident memory (generation included).\n"
+      "Session table: ready: until the page can paint (proxy preprocessed, stroke location built); first, add, undo, rm:\n"
+      "Session::set_scribbles (the PUT's work: strokes located, proxy solve, transfer, colors), full: until the band's\n"
+      "full-resolution version is published (from the change).\n");
   return 0;
 }

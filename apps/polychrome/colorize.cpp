@@ -39,6 +39,7 @@ struct ColorizeArgs {
   std::string cut_off = "floor";
   std::string proxy = "auto";  // auto | off | a face count
   bool no_band = false;
+  double band_margin = 0.0;
 };
 
 /// --proxy: 0 for the full-resolution path, else the proxy's face count.
@@ -105,6 +106,7 @@ int run_colorize(const ColorizeArgs& a) {
   } else {
     ProxyPathOptions po;
     po.simplification.target_faces = proxy_target;
+    po.band.margin = a.band_margin;
     proxied = std::make_unique<ProxyColorizer>(mesh, opt, po);
   }
   const double preprocess_seconds = std::chrono::duration<double>(clock::now() - t0).count();
@@ -304,6 +306,10 @@ Register reg{{"colorize",
                     ->check(CLI::IsMember({"auto", "off"}) | CLI::Range(1e-6, 2e9));
                 sub.add_flag("--no-band", a->no_band,
                              "With the proxy path: skip the full-resolution band solve (the proxy result, transferred)");
+                sub.add_option("--band-margin", a->band_margin,
+                               "With the proxy path: the band also covers vertices whose two leading probabilities "
+                               "are within this of each other (default 0: the label borders only)")
+                    ->check(CLI::Range(0.0, 1.0));
                 sub.add_flag("--no-cache", a->no_cache,
                              "Neither read nor write the preprocessing cache (see `polychrome preprocess`)");
                 sub.add_option("--cache-dir", a->cache_dir, "Preprocessing cache folder (default: see preprocess --help)");
