@@ -24,6 +24,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -179,7 +180,7 @@ double load_average() {
 struct SessionRow {
   int faces = 0, proxy_faces = 0, band_vertices = 0;
   double ready = 0, first = 0, first_cpu = 0, first_full = 0;
-  double add = 0, add_cpu = 0, add_proxy = 0, add_full = 0, undo = 0, undo_cpu = 0, remove = 0, remove_cpu = 0;
+  double add = 0, add_cpu = 0, add_proxy = 0, add_transfer = 0, add_full = 0, undo = 0, undo_cpu = 0, remove = 0, remove_cpu = 0;
   double load = 0, peak_mib = 0;
 };
 static_assert(std::is_trivially_copyable_v<SessionRow>);
@@ -228,6 +229,7 @@ SessionRow measure_session(const std::string& path, int subdivisions, int proxy_
   change(ten, r.first, r.first_cpu, &r.first_full);
   change(eleven, r.add, r.add_cpu, &r.add_full);
   r.add_proxy = proxy_info("proxy_solve");
+  r.add_transfer = proxy_info("transfer");
   r.band_vertices = static_cast<int>(proxy_info("band_vertices"));
   change(ten, r.undo, r.undo_cpu, nullptr);
   change(eleven, r.undo, r.undo_cpu, nullptr);  // back to 11 strokes; the undo row is the next one
@@ -235,6 +237,10 @@ SessionRow measure_session(const std::string& path, int subdivisions, int proxy_
   change(eleven, r.remove, r.remove_cpu, nullptr);
   change(other, r.remove, r.remove_cpu, nullptr);
   r.load = 0.5 * (r.load + load_average());
+  if (std::getenv("POLYCHROME_BENCH_PROFILE")) {  // a loop of changes to attach a profiler to
+    std::fprintf(stderr, "profiling loop: pid %d\n", int(getpid()));
+    for (int i = 0; i < 40; ++i) session.set_scribbles(i % 2 ? ten : eleven);
+  }
   session.wait_full_resolution(3600);
   return r;
 }
@@ -324,10 +330,10 @@ int main(int argc, char** argv) {
 #ifdef POLYCHROME_BENCH_SESSION
   if (!no_session) {
     std::printf("\nthrough the app's session (server::Session, serve --proxy): wall ms / CPU ms, load = 1-min load average\n");
-    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s | %13s %13s | %5s %6s\n", "mesh", "faces", "proxy", "ready",
-                "first", "full", "add", "proxy", "full", "undo", "rm", "load", "peak");
-    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s | %13s %13s | %5s %6s\n", "", "", "faces", "s", "ms wall/cpu",
-                "s", "ms wall/cpu", "ms", "s", "ms wall/cpu", "ms wall/cpu", "", "MiB");
+    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s %6s | %13s %13s | %5s %6s\n", "mesh", "faces", "proxy",
+                "ready", "first", "full", "add", "proxy", "xfer", "full", "undo", "rm", "load", "peak");
+    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s %6s | %13s %13s | %5s %6s\n", "", "", "faces", "s",
+                "ms wall/cpu", "s", "ms wall/cpu", "ms", "ms", "s", "ms wall/cpu", "ms wall/cpu", "", "MiB");
     for (const Case& k : cases) {
       if (k.huge && !huge) continue;
       if (!only.empty() && only != k.name) continue;
@@ -345,9 +351,9 @@ int main(int argc, char** argv) {
         std::snprintf(buf[i], sizeof buf[i], "%6.0f/%-6.0f", 1000 * w, 1000 * c);
         return buf[i];
       };
-      std::printf("%-15s %9d %8d | %6.1f | %13s %6.1f | %13s %6.0f %6.1f | %13s %13s | %5.1f %6.0f\n", k.name, r.faces,
-                  r.proxy_faces, r.ready, wc(r.first, r.first_cpu), r.first_full, wc(r.add, r.add_cpu), 1000 * r.add_proxy,
-                  r.add_full, wc(r.undo, r.undo_cpu), wc(r.remove, r.remove_cpu), r.load, peak);
+      std::printf("%-15s %9d %8d | %6.1f | %13s %6.1f | %13s %6.0f %6.0f %6.1f | %13s %13s | %5.1f %6.0f\n", k.name,
+                  r.faces, r.proxy_faces, r.ready, wc(r.first, r.first_cpu), r.first_full, wc(r.add, r.add_cpu),
+                  1000 * r.add_proxy, 1000 * r.add_transfer, r.add_full, wc(r.undo, r.undo_cpu), wc(r.remove, r.remove_cpu), r.load, peak);
       std::fflush(stdout);
     }
   }
@@ -360,7 +366,8 @@ int main(int argc, char** argv) {
       "one more stroke through the proxy, vertex colors at input resolution (proxy: the proxy solve in it), undo:\n"
       "remove it again, rm: remove another stroke; peak: the whole run's peak resident memory (generation included).\n"
       "Session table: ready: until the page can paint (proxy preprocessed, stroke location built); first, add, undo, rm:\n"
-      "Session::set_scribbles (the PUT's work: strokes located, proxy solve, transfer, colors), full: until the band's\n"
+      "Session::set_scribbles (the PUT's work: strokes located, proxy solve, transfer, colors; add's proxy and xfer: the\n"
+      "proxy's update and the transfer with colors and face labels, wall), full: until the band's\n"
       "full-resolution version is published (from the change).\n");
   return 0;
 }

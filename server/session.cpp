@@ -158,7 +158,24 @@ struct Session::Impl {
 
   // The colors shown; `colored` tells whether they are the current scribbles' propagation.
   std::vector<Vec3> colors;
-  std::vector<std::int32_t> vertex_labels;  // leading label per vertex, -1 unreached
+  // Leading label per vertex, -1 unreached; through a proxy the preview's are computed when first
+  // asked for (from the input-resolution probabilities, themselves transferred then).
+  mutable std::vector<std::int32_t> vertex_labels;
+  mutable bool vertex_labels_pending = false;
+  const std::vector<std::int32_t>& current_vertex_labels() const {
+    if (vertex_labels_pending) {
+      const LabelProbabilities& lp = probabilities();
+      const int K = lp.num_labels, nv = static_cast<int>(lp.colored.size());
+      vertex_labels.assign(nv, -1);
+      for (int v = 0; v < nv; ++v) {
+        if (!lp.colored[v]) continue;
+        const double* p = &lp.p[size_t(v) * K];
+        vertex_labels[v] = static_cast<std::int32_t>(std::max_element(p, p + K) - p);
+      }
+      vertex_labels_pending = false;
+    }
+    return vertex_labels;
+  }
   std::vector<std::string> label_colors;    // label → "#rrggbb"
   std::string mesh_hash;
   bool colored = false;
@@ -166,7 +183,17 @@ struct Session::Impl {
   int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
-  std::vector<int> face_labels;             // #F of the current solve (empty without strokes), as propagated
+  // #F of the current solve (empty without strokes), as propagated. Through a proxy the preview's
+  // are computed when first asked for (a pass over every face: 6.4M at scan size, per stroke).
+  mutable std::vector<int> face_labels;
+  mutable bool face_labels_pending = false;
+  const std::vector<int>& propagated_face_labels() const {
+    if (face_labels_pending) {
+      face_labels = coloring_from_probabilities(input_mesh(), proxied->constraints(), probabilities(), true).face_labels;
+      face_labels_pending = false;
+    }
+    return face_labels;
+  }
   // The face labels after label_refinement's cut, computed when first asked for (the API's face
   // labels, exports): the cut costs more than an incremental update, so strokes do not wait for it.
   RefinementOptions refinement;
@@ -175,7 +202,7 @@ struct Session::Impl {
 
   /// The face labels the CLI would write for the current solve (lock held).
   const std::vector<int>& final_face_labels() const {
-    if (!refinement.enabled || face_labels.empty()) return face_labels;
+    if (!refinement.enabled || propagated_face_labels().empty()) return face_labels;
     if (!refined_valid) {
       refined_face_labels = refine_face_labels(input_mesh(), input_topology(), probabilities(), face_labels, refinement);
       refined_valid = true;
@@ -266,7 +293,9 @@ struct Session::Impl {
         pc.set_feature_lines(s);
         colors = default_colors(mesh);
         vertex_labels.assign(mesh.num_vertices(), -1);
+        vertex_labels_pending = false;
         face_labels.clear();
+        face_labels_pending = false;
         label_colors.clear();
         constrained_vertices = labels = 0;
         uncolored_vertices = mesh.num_vertices();
@@ -274,10 +303,11 @@ struct Session::Impl {
         full_resolution = true;
         refine_wanted = false;
       } else {
-        Coloring out = pc.solve(s);
+        Coloring out = pc.preview(s);  // colors only: labels and probabilities when asked for
         colors = std::move(out.vertex_colors);
-        vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
-        face_labels = std::move(out.face_labels);
+        vertex_labels_pending = true;
+        face_labels.clear();
+        face_labels_pending = true;
         const Constraints& k = pc.constraints();
         label_colors = k.label_colors;
         constrained_vertices = static_cast<int>(k.vertices.size());
@@ -330,7 +360,9 @@ struct Session::Impl {
     if (!ok || serial != solve_serial || stopping) return;  // the scribbles changed: the next band is asked for
     colors = std::move(out.vertex_colors);
     vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
+    vertex_labels_pending = false;
     face_labels = std::move(out.face_labels);
+    face_labels_pending = false;
     refined_valid = false;
     uncolored_vertices = out.uncolored_vertices;
     full_probabilities = std::move(lp);
@@ -680,7 +712,7 @@ std::vector<std::uint8_t> Session::colors_rgb8(long* version) const {
 std::vector<std::int32_t> Session::vertex_labels(long* version) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (version) *version = impl_->version;
-  return impl_->vertex_labels;
+  return impl_->current_vertex_labels();
 }
 
 const std::string& Session::mesh_hash() const { return impl_->mesh_hash; }
@@ -696,7 +728,7 @@ std::string Session::uncertainty_json() const {
   if (!im.has_engine()) throw NotReadyError("the mesh is still being preprocessed");
   json regions = json::array();
   std::vector<double> margin;
-  if (!im.face_labels.empty()) {
+  if (!im.propagated_face_labels().empty()) {
     const LabelMargin lm = label_margin(mesh_, im.input_topology(), im.probabilities());
     margin = lm.margin;
     for (const UncertainRegion& r : lm.regions)

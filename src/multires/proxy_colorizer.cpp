@@ -2,6 +2,7 @@
 #include "polychrome/multires/proxy_colorizer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 
 #include <tbb/blocked_range.h>
@@ -16,6 +17,17 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// The proxy's probabilities at input resolution; the user's stroke vertices keep their label.
+void transfer_with_strokes(const TransferMap& map, const LabelProbabilities& proxy, const Constraints& constraints,
+                           LabelProbabilities& out) {
+  transfer_probabilities(map, proxy, out);
+  const int K = out.num_labels;
+  for (size_t i = 0; i < constraints.vertices.size(); ++i) {
+    const size_t v = size_t(constraints.vertices[i]);
+    for (int k = 0; k < K; ++k) out.p[v * K + k] = constraints.labels[i] == k ? 1.0 : 0.0;
+  }
 }
 
 /// Scribble points as positions on the input mesh, for locating them on the proxy.
@@ -50,7 +62,15 @@ struct ProxyColorizer::Impl {
   std::unique_ptr<Topology> topo;
   std::unique_ptr<SurfaceLocator> locator;
   Constraints constraints;
-  LabelProbabilities lp;
+  // The input-resolution probabilities of the last solve; after preview() they are transferred
+  // when first asked for (probabilities()).
+  mutable LabelProbabilities lp;
+  mutable bool lp_pending = false;
+
+  void transfer() const {
+    transfer_with_strokes(map, colorizer->last_probabilities(), constraints, lp);
+    lp_pending = false;
+  }
 
   Coloring finish(double seconds, bool face_labels = true) {
     Coloring out = coloring_from_probabilities(*mesh, constraints, lp, face_labels);
@@ -132,13 +152,61 @@ Coloring ProxyColorizer::solve(const Constraints& constraints, bool face_labels)
   s.colorizer->solve(pc);
   s.timings.proxy_solve = seconds_since(t1);
   t1 = std::chrono::steady_clock::now();
-  transfer_probabilities(s.map, s.colorizer->last_probabilities(), s.lp);
-  const int K = s.lp.num_labels;
-  for (size_t i = 0; i < constraints.vertices.size(); ++i) {  // the user's stroke vertices keep their label
-    const size_t v = size_t(constraints.vertices[i]);
-    for (int k = 0; k < K; ++k) s.lp.p[v * K + k] = constraints.labels[i] == k ? 1.0 : 0.0;
-  }
+  s.transfer();
   Coloring out = s.finish(0, face_labels);
+  s.timings.transfer = seconds_since(t1);
+  out.solve_seconds = seconds_since(t0);
+  return out;
+}
+
+Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
+  Impl& s = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  validate_scribbles(scribbles, *s.mesh);
+  s.constraints = scribble_constraints(*s.mesh, input_topology(), input_locator(), scribbles);
+  set_feature_lines(scribbles);
+  const Constraints pc = proxy_constraints(*s.mesh, s.proxy, s.colorizer->locator(), s.constraints);
+  s.timings.constraints = seconds_since(t0);
+  auto t1 = std::chrono::steady_clock::now();
+  s.colorizer->solve(pc);
+  s.timings.proxy_solve = seconds_since(t1);
+  t1 = std::chrono::steady_clock::now();
+  s.lp_pending = true;
+  // Colors are linear in the probabilities: each proxy vertex's color (unclamped), interpolated
+  // by the transfer map over the colored corners, is the color of the transferred probabilities.
+  const LabelProbabilities& plp = s.colorizer->last_probabilities();
+  const int K = plp.num_labels, np = s.proxy.mesh.num_vertices(), nv = s.mesh->num_vertices();
+  const std::vector<Vec3>& rgb = s.constraints.label_rgb;
+  std::vector<Vec3> proxy_color(np, Vec3::Zero());
+  tbb::parallel_for(tbb::blocked_range<int>(0, np, 16384), [&](const tbb::blocked_range<int>& r) {
+    for (int p = r.begin(); p < r.end(); ++p)
+      for (int k = 0; k < K; ++k) proxy_color[p] += plp.p[size_t(p) * K + k] * rgb[k];
+  });
+  Coloring out;
+  out.vertex_colors.resize(nv);
+  const bool has_colors = s.mesh->colors && static_cast<int>(s.mesh->colors->size()) == nv;
+  std::atomic<int> uncolored{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    int none = 0;
+    for (int v = r.begin(); v < r.end(); ++v) {
+      const auto& c = s.map.corners[v];
+      const auto& w = s.map.weights[v];
+      Vec3 col = Vec3::Zero();
+      bool any = false;
+      for (int k = 0; k < 3; ++k) {
+        if (c[k] < 0 || w[k] == 0 || !plp.colored[c[k]]) continue;
+        any = true;
+        col += w[k] * proxy_color[c[k]];
+      }
+      if (!any) ++none;
+      out.vertex_colors[v] =
+          any ? Vec3(col.cwiseMax(0.0).cwiseMin(1.0)) : has_colors ? (*s.mesh->colors)[v] : Vec3::Constant(128.0 / 255.0);
+    }
+    uncolored += none;
+  });
+  for (size_t i = 0; i < s.constraints.vertices.size(); ++i)  // the user's stroke vertices keep their label
+    out.vertex_colors[s.constraints.vertices[i]] = rgb[s.constraints.labels[i]].cwiseMax(0.0).cwiseMin(1.0);
+  out.uncolored_vertices = uncolored;
   s.timings.transfer = seconds_since(t1);
   out.solve_seconds = seconds_since(t0);
   return out;
@@ -147,7 +215,8 @@ Coloring ProxyColorizer::solve(const Constraints& constraints, bool face_labels)
 ProxyColorizer::BandInput ProxyColorizer::band_input() const {
   const Impl& s = *impl_;
   BandInput in;
-  in.transferred = s.lp;
+  if (s.lp_pending) in.proxy_probabilities = s.colorizer->last_probabilities();
+  else in.transferred = s.lp;
   in.constraints = s.constraints;
   if (s.options.method == Method::Full) in.field = s.colorizer->field();
   in.options = s.options;
@@ -183,15 +252,19 @@ Coloring refine_from(const Mesh& mesh, const Proxy& proxy, const TransferMap& ma
 
 Coloring ProxyColorizer::refine(const BandInput& in, BandStats* stats, LabelProbabilities* probabilities) const {
   const Impl& s = *impl_;
+  LabelProbabilities transferred;
+  if (in.transferred.p.empty()) transfer_with_strokes(s.map, in.proxy_probabilities, in.constraints, transferred);
   LabelProbabilities lp;
-  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band, in.transferred,
-                             in.constraints, in.field, in.options, stats, &lp);
+  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band,
+                             in.transferred.p.empty() ? transferred : in.transferred, in.constraints, in.field,
+                             in.options, stats, &lp);
   if (probabilities) *probabilities = std::move(lp);
   return out;
 }
 
 Coloring ProxyColorizer::refine() {
   Impl& s = *impl_;
+  if (s.lp_pending) s.transfer();
   LabelProbabilities lp;
   Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band, s.lp, s.constraints,
                              s.colorizer->field(), s.options, &s.band, &lp);
@@ -212,7 +285,10 @@ Colorizer& ProxyColorizer::proxy_colorizer() { return *impl_->colorizer; }
 const TransferMap& ProxyColorizer::transfer_map() const { return impl_->map; }
 const ProxyTimings& ProxyColorizer::timings() const { return impl_->timings; }
 const BandStats& ProxyColorizer::band_stats() const { return impl_->band; }
-const LabelProbabilities& ProxyColorizer::probabilities() const { return impl_->lp; }
+const LabelProbabilities& ProxyColorizer::probabilities() const {
+  if (impl_->lp_pending) impl_->transfer();
+  return impl_->lp;
+}
 const Constraints& ProxyColorizer::constraints() const { return impl_->constraints; }
 
 }  // namespace polychrome

@@ -42,6 +42,10 @@ class ProxyColorizer {
   /// Strokes on the input mesh → the proxy solve, transferred to every input vertex (face_labels
   /// as below).
   Coloring solve(const Scribbles& scribbles, bool face_labels = true);
+  /// The app's per-stroke answer: solve() with vertex colors only (no vertex or face labels),
+  /// computed from the proxy's colors through the transfer map — the same colors, without writing
+  /// #V × K probabilities; those are transferred when first asked for (probabilities(), refine()).
+  Coloring preview(const Scribbles& scribbles);
   /// The scribbles' hand-drawn feature lines, located on the proxy (solve(Scribbles) does this).
   void set_feature_lines(const Scribbles& scribbles);
   /// Section 3 or the full method, for the proxy's solves and the band.
@@ -57,7 +61,8 @@ class ProxyColorizer {
   /// What refine() reads, copied: the app's session computes the band in its idle thread, outside
   /// its lock, while strokes go on changing this session (server/session.cpp).
   struct BandInput {
-    LabelProbabilities transferred;
+    LabelProbabilities transferred;  ///< at input resolution; empty after preview(): then ...
+    LabelProbabilities proxy_probabilities;  ///< ... the proxy's, transferred by refine()
     Constraints constraints;
     std::vector<Vec3> field;  ///< the proxy's feature-line field (#Vp; empty for the basic method)
     ColorizerOptions options;
@@ -78,7 +83,8 @@ class ProxyColorizer {
   const TransferMap& transfer_map() const;
   const ProxyTimings& timings() const;
   const BandStats& band_stats() const;
-  /// The last solve's probabilities at input resolution (transferred, or refined after refine()).
+  /// The last solve's probabilities at input resolution (transferred, or refined after refine());
+  /// after preview() the first call transfers them (not thread-safe beside solve()).
   const LabelProbabilities& probabilities() const;
   /// The last solve's constraints on the input mesh.
   const Constraints& constraints() const;
