@@ -13,6 +13,7 @@
 //   build/polychrome_bench --only nefertiti-x64 --ordering amd    (fill-reducing order: metis, amd, auto)
 //   build/polychrome_bench --huge --only nefertiti-x256            (25.6M faces: ~20 GiB, not for CI)
 // Above 2M faces the from-scratch reference (a second preprocessing) is skipped: max err "-".
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -55,6 +56,13 @@ double cpu_now() {
   return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
+/// The process's peak resident set so far, MiB.
+double peak_rss_mib() {
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024.0;
+}
+
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 /// 1 → 4 midpoint subdivision of the triangulation (positions of new vertices on the edges).
@@ -92,6 +100,8 @@ struct Row {
   int faces = 0, vertices = 0;
   PreprocessTimings t;
   double stage_rss[kStages] = {};  // the resident set at the start and end of each stage (the larger), MiB
+  double stage_cpu[kStages] = {};  // CPU seconds (user + system, all threads) from each stage's start to its end
+  double preprocess_peak_mib = 0;  // the process's peak resident set when preprocessing ended
   double mesh_rss = 0;              // after reading and subdividing the mesh
   double preprocess = 0, preprocess_cpu = 0, solve = 0, refactor = -1, add = 0, undo = 0, remove = 0, err = -1, peak_mib = 0;
   // A hand-drawn feature line: set_feature_triangles (field update, penalties, weights), the
@@ -128,13 +138,22 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   r.vertices = mesh.num_vertices();
   r.mesh_rss = rss_mib();
   ColorizerOptions opt;
-  opt.progress = [&r](const std::string& stage, double) {
+  // POLYCHROME_BENCH_MEMLOG=1: every progress event's resident set, peak and free heap on stderr.
+  const bool memlog = std::getenv("POLYCHROME_BENCH_MEMLOG") != nullptr;
+  opt.progress = [&r, memlog, start_cpu = std::map<int, double>{}](const std::string& stage, double f) mutable {
     static const char* names[kStages - 1] = {"curvature", "descriptors", "distances", "valleys", "field", "weights",
                                               "factorization"};
     int k = kStages - 1;
     for (int i = 0; i < kStages - 1; ++i)
       if (stage == names[i]) k = i;
     r.stage_rss[k] = std::max(r.stage_rss[k], rss_mib());
+    if (f == 0) start_cpu[k] = cpu_now();
+    else if (f == 1 && start_cpu.count(k)) r.stage_cpu[k] += cpu_now() - start_cpu[k];
+    if (memlog) {
+      const struct mallinfo2 mi = mallinfo2();
+      std::fprintf(stderr, "memlog %-13s %.1f: rss %6.0f peak %6.0f heap-free %5.0f mmap %5.0f MiB cpu %.1f\n", stage.c_str(), f,
+                   rss_mib(), peak_rss_mib(), mi.fordblks / 1048576.0, mi.hblkhd / 1048576.0, cpu_now());
+    }
   };
   opt.method = Method::Full;
   opt.solver.ordering = ordering;
@@ -148,7 +167,9 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   Colorizer& c = *session;
   r.preprocess = now() - t0;
   r.preprocess_cpu = cpu_now() - c0;
+  r.preprocess_peak_mib = peak_rss_mib();
   r.t = c.timings();
+  if (std::getenv("POLYCHROME_BENCH_PREPROCESS_ONLY")) return r;  // POLYCHROME_BENCH_PREPROCESS_ONLY=1: stop here
   // The preprocessing cache's file, as `polychrome preprocess` writes it (before any solve: with
   // the factorization done at the end of preprocessing).
   const fs::path cache_file = fs::temp_directory_path() / fmt::format("polychrome-bench-{}.bin", getpid());
@@ -305,14 +326,14 @@ int main(int argc, char** argv) {
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
       {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
               "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
               "solve", "refac", "add", "undo", "rm", "cut", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
-              "csolve", "max err", "peak", "paper", "paper", "paper");
+              "csolve", "max err", "prepeak", "peak", "paper", "paper", "paper");
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
               "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "ms", "s", "s", "(1/255)",
-              "ms", "", "s", "MiB", "s", "s", "(1/255)", "MiB", "prep", "solve", "add");
+              "ms", "", "s", "MiB", "s", "s", "(1/255)", "MiB", "MiB", "prep", "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
     if (k.huge && !huge) continue;
@@ -351,13 +372,17 @@ int main(int argc, char** argv) {
     const std::string field_err = r.line_field_err < 0 ? "-" : fmt::format("{:.0e}", r.line_field_err);
     std::printf(
         "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f %6.0f | "
-        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %7s | %8.0f | %5s %5s %5s\n",
+        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %7s | %8.0f %8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
         r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
         1000 * r.undo, 1000 * r.remove, 1000 * r.cut, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
-        r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.preprocess_peak_mib, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
+    std::printf("%-16s cpu s of each stage: curvature %.1f, descriptors %.1f, distances %.1f, valleys %.1f, field %.1f, "
+                "weights %.1f, factorization %.1f\n",
+                "", r.stage_cpu[0], r.stage_cpu[1], r.stage_cpu[2], r.stage_cpu[3], r.stage_cpu[4], r.stage_cpu[5],
+                r.stage_cpu[6]);
     if (r.faces > 2000000)
       std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
                   "valleys %.0f, field %.0f, weights %.0f, factorization %.0f\n",
@@ -376,7 +401,9 @@ int main(int argc, char** argv) {
       "strokes of 60 vertices (beyond an update: an approximate answer, ~err from the exact colors), exact: when its exact\n"
       "result is there (rebase, as the server's idle thread does). line: a hand-drawn feature line (field updated from\n"
       "its factorization, penalties, weights), fielderr: its field's largest difference from a global re-solve, lsolve:\n"
-      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
+      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. prepeak: the\n"
+      "peak resident set of the process when preprocessing ended, peak: that of the whole row (session, cache file, its\n"
+      "reloads and the from-scratch references). paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
       "time / ours (its online time against our solve and add).\n");
   return 0;
 }

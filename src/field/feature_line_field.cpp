@@ -83,21 +83,23 @@ struct FeatureLineFieldSolver::Impl {
     has_base = false;
     const Eigen::MatrixXd B = rhs(constrained, X);
     {
-      Eigen::SparseMatrix<double> A = L;  // explicit zeros keep the pattern
-      const int* outer = A.outerIndexPtr();
-      const int* inner = A.innerIndexPtr();
-      double* val = A.valuePtr();
-      for (int j = 0; j < nv; ++j)
-        for (int k = outer[j]; k < outer[j + 1]; ++k) {
-          const int i = inner[k];
-          if (i == j) {
-            if (constrained[j]) val[k] = 1.0;
-          } else if (constrained[i] || constrained[j]) {
-            val[k] = 0.0;
-          }
-        }
+      // The system's upper triangle from L's values (explicit zeros keep the pattern), without a
+      // copy of L (270 MB at 6.4M faces).
+      const double* val = L.valuePtr();
+      const int* col_start = system->col_start();
+      const int* col_rows = system->col_rows();
       double* Ax = system->values();
-      for (size_t p = 0; p < source.size(); ++p) Ax[p] = val[source[p]];
+      for (int j = 0; j < nv; ++j)
+        for (int p = col_start[j]; p < col_start[j + 1]; ++p) {
+          const int i = col_rows[p];
+          double v = val[source[p]];
+          if (i == j) {
+            if (constrained[j]) v = 1.0;
+          } else if (constrained[i] || constrained[j]) {
+            v = 0.0;
+          }
+          Ax[p] = v;
+        }
     }
     system->factorize("the Laplace system of the feature-line field");
     supernodes.build(system->factor());

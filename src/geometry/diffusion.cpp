@@ -44,17 +44,24 @@ Plan plan(const Mesh& mesh, const Topology& topo, double sigma) {
   Plan p;
   p.area = point_areas(mesh, topo).vertex;
   const int nv = mesh.num_vertices();
-  std::vector<double> var;
-  var.reserve(nv);
-  for (int v = 0; v < nv; ++v) {
-    double w = p.area[v], m2 = 0;
-    for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
-      const int u = topo.ring_vertex[i];
-      w += p.area[u];
-      m2 += p.area[u] * (mesh.positions[u] - mesh.positions[v]).squaredNorm();
+  // Per vertex in parallel, then the kept ones in vertex order, as a serial loop would push them.
+  std::vector<double> var(nv);
+  std::vector<char> keep(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 4096), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) {
+      double w = p.area[v], m2 = 0;
+      for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
+        const int u = topo.ring_vertex[i];
+        w += p.area[u];
+        m2 += p.area[u] * (mesh.positions[u] - mesh.positions[v]).squaredNorm();
+      }
+      if (w > 0 && m2 > 0) var[v] = 0.5 * m2 / w, keep[v] = 1;  // per tangent axis
     }
-    if (w > 0 && m2 > 0) var.push_back(0.5 * m2 / w);  // per tangent axis
-  }
+  });
+  size_t kept = 0;
+  for (int v = 0; v < nv; ++v)
+    if (keep[v]) var[kept++] = var[v];
+  var.resize(kept);
   if (var.empty()) return p;
   std::nth_element(var.begin(), var.begin() + var.size() / 2, var.end());
   const double s2 = var[var.size() / 2];

@@ -147,16 +147,32 @@ struct Colorizer::Impl {
     valleys.resize(mesh.num_triangles(), 0);
     for (int t : feature_triangles) valleys[t] = 1;
     timings.field = timed("field", [&] {
+      std::vector<int> dropped_order;  // the order of a propagator dropped for the field's factorization
       if (!field_solver) {
         // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
-        field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field,
-                                                                propagator ? propagator->ordering() : std::vector<int>{});
+        std::vector<int> order = propagator ? propagator->ordering() : std::vector<int>{};
+        // Above 1M vertices (the solver was dropped after the preprocessing's field): the full
+        // method's propagator holds a factor as large as the field's, stale once the field changes
+        // (the weights change with it, so the next solve refactorizes anyway). It leaves before the
+        // field's solver is rebuilt, so the two factors are never resident together; a new one with
+        // the same order (no ordering step) comes back below.
+        if (propagator && active == Method::Full && mesh.num_vertices() > kKeepFieldSolverVertices) {
+          propagator.reset();
+          dropped_order = order;
+        }
+        field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field, std::move(order));
         progress("field", 0.3);
       }
       // A hand-drawn line after preprocessing: an update of the field's factorization (exact), unless
       // every solve is to refactorize.
       field = field_solver->solve(valleys, options.solver.incremental).field;
       if (mesh.num_vertices() > kKeepFieldSolverVertices) field_solver.reset();
+      if (!dropped_order.empty()) {  // the symbolic analysis only: its numeric memory comes with the next solve
+        PropagationOptions po = options.solver;
+        po.ordering = FillOrdering::Given;
+        po.permutation = std::move(dropped_order);
+        propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), full_weights, po);
+      }
       progress("field", 0.8);
       // ε = half the shortest edge (Sec. 4.3); without any edge of positive length, no penalty.
       if (min_edge > 0) penalty = edge_penalties(mesh, topo, field, 0.5 * min_edge);
@@ -174,6 +190,10 @@ struct Colorizer::Impl {
                                                                        [this](double f) { progress("valleys", f); })
                                          : std::vector<char>(mesh.num_triangles(), 0);
     });
+    // Above 1M vertices the curvature (k1, k2, d1, d2 and derivatives: 96 bytes per vertex, 0.3 GiB
+    // at 3.2M vertices) has done its work once the valleys are known, and leaves before the
+    // field's factorization, the preprocessing's largest step (the cache then stores it empty).
+    if (mesh.num_vertices() > kKeepFieldSolverVertices) curvature = {};
     if (before_field) before_field();
     compute_field_and_penalties();
     timings.weights += timed(nullptr, [&] { compute_full_weights(); });
@@ -309,6 +329,9 @@ struct Colorizer::Impl {
       progress("distances", 0.9);
       similarity = edge_similarity(d);
     });
+    // The normals served the descriptors only (the valleys use the curvature's frames): above 1M
+    // vertices they are not kept (77 MB at 3.2M vertices).
+    if (mesh.num_vertices() > kKeepFieldSolverVertices) normals = {};
   }
 
   void compute_basic_weights() {
@@ -602,11 +625,12 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
     throw InputError(kWhere, "preprocessed state", "computed with other descriptor, valley or field options");
   s.full_ready = get<uint8_t>(in) != 0;
   s.timings = get<PreprocessTimings>(in);
-  s.normals = get_vec<Vec3>(in, {nv}, "normals");
-  s.curvature.k1 = get_vec<double>(in, {nv}, "k1");
-  s.curvature.k2 = get_vec<double>(in, {nv}, "k2");
-  s.curvature.d1 = get_vec<Vec3>(in, {nv}, "d1");
-  s.curvature.d2 = get_vec<Vec3>(in, {nv}, "d2");
+  // Empty normals and curvature: a state of more than 1M vertices, which keeps neither once used.
+  s.normals = get_vec<Vec3>(in, {0, nv}, "normals");
+  s.curvature.k1 = get_vec<double>(in, {0, nv}, "k1");
+  s.curvature.k2 = get_vec<double>(in, {0, nv}, "k2");
+  s.curvature.d1 = get_vec<Vec3>(in, {0, nv}, "d1");
+  s.curvature.d2 = get_vec<Vec3>(in, {0, nv}, "d2");
   s.curvature.dcurv = get_vec<std::array<double, 4>>(in, {0, nv}, "dcurv");
   s.H = get_vec<double>(in, {nv}, "mean curvature");
   s.median_edge = get<double>(in);
@@ -627,7 +651,11 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
     if (!(x >= 0 && x <= 1)) throw InputError(kWhere, "preprocessed state: similarity", "outside [0, 1]");
   for (double x : s.penalty)
     if (!(x >= 0 && x <= 1)) throw InputError(kWhere, "preprocessed state: penalties", "outside [0, 1]");
-  if (s.full_ready && s.curvature.dcurv.size() != nv)
+  const bool has_curvature = s.curvature.k1.size() == nv && s.curvature.k2.size() == nv &&
+                             s.curvature.d1.size() == nv && s.curvature.d2.size() == nv;
+  if (!s.full_ready && !has_curvature)
+    throw InputError(kWhere, "preprocessed state", "basic method state without curvature");
+  if (s.full_ready && has_curvature && s.curvature.dcurv.size() != nv)
     throw InputError(kWhere, "preprocessed state", "full method state without curvature derivatives");
   s.locator = std::make_unique<SurfaceLocator>(s.mesh);
   // Weights from the options given now; the saved order skips the ordering step.
