@@ -5,7 +5,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <istream>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "polychrome/mesh.h"
@@ -25,8 +28,17 @@ std::string cache_entry_path(const std::string& dir, uint64_t key);
 
 /// Writes blob under key, atomically (temporary + rename); creates dir.
 void cache_store(const std::string& path, uint64_t key, const std::string& blob);
+/// The same with the payload written by `write` straight to the file (checksummed on the way):
+/// no copy of it in memory (a 6.4M-face state is ~3 GB).
+void cache_store(const std::string& path, uint64_t key, const std::function<void(std::ostream&)>& write);
 /// The blob stored under key at path, or nullopt when the file is absent, from another key or
 /// format version, truncated, or fails its checksum. *why (optional) says which.
 std::optional<std::string> cache_load(const std::string& path, uint64_t key, std::string* why = nullptr);
+/// The same, streaming: `read` reads the payload from the file (checksummed on the way; what it
+/// leaves unread is checked too). False, *why saying why, when the entry is unusable (read is
+/// then not called) or its checksum fails after read returned (discard what read built);
+/// exceptions from read pass through.
+bool cache_load(const std::string& path, uint64_t key, const std::function<void(std::istream&)>& read,
+                std::string* why = nullptr);
 
 }  // namespace polychrome

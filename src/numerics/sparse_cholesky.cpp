@@ -13,6 +13,12 @@ namespace {
 // Relaxed supernode amalgamation (see CholmodContext).
 constexpr size_t kRelaxColumns[3] = {16, 48, 128};
 constexpr double kRelaxZeros[3] = {0.9, 0.3, 0.1};
+/// Above this many columns CHOLMOD's own relaxation (4/16/48, 0.8/0.1/0.05): at 800K columns it
+/// stores 347 instead of 566 MiB of factor (the explicit zeros of the wider amalgamation), ~1 GiB
+/// less at 6.4M faces, where the factor is the largest part of a session (README, "Speed, measured").
+constexpr int kTightRelaxColumns = 1000000;
+constexpr size_t kTightRelaxColumnCounts[3] = {4, 16, 48};
+constexpr double kTightRelaxZeros[3] = {0.8, 0.1, 0.05};
 /// A factor whose numeric values take at most this many bytes gets them at the analysis (in the
 /// caller's background thread, overlapping other work); a larger one at its first factorize(),
 /// so that two large factors analyzed side by side (the field's and the propagation system's)
@@ -44,6 +50,8 @@ SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const s
                                Ordering ordering, const std::vector<int>& permutation, std::string where)
     : where_(std::move(where)), n_(n) {
   cholmod_common* cc = context_.get();
+  if (n > kTightRelaxColumns)
+    for (int k = 0; k < 3; ++k) cc->nrelax[k] = kTightRelaxColumnCounts[k], cc->zrelax[k] = kTightRelaxZeros[k];
   if (ordering == Ordering::Given) {
     check_permutation(permutation, n, where_, "permutation");
     cc->nmethods = 1;

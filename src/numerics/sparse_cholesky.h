@@ -27,7 +27,8 @@ void check_permutation(const std::vector<int>& perm, int n, const std::string& w
 /// A cholmod_common started with the project's settings: supernodal LLᵀ and relaxed supernode
 /// amalgamation (CHOLMOD's defaults nrelax 4/16/48, zrelax 0.8/0.1/0.05 become 16/48/128 and
 /// 0.9/0.3/0.1: larger dense blocks for BLAS at the cost of a few explicit zeros, a faster
-/// numeric factorization of mesh Laplacians; README, "Speed"). Not copyable or movable (CHOLMOD
+/// numeric factorization of mesh Laplacians; README, "Speed"; above 1M columns SparseCholesky
+/// keeps CHOLMOD's defaults: less memory). Not copyable or movable (CHOLMOD
 /// objects keep pointers into it).
 class CholmodContext {
  public:

@@ -1,6 +1,6 @@
 #include "polychrome/propagation/preprocess_cache.h"
 
-#include <sstream>
+#include <optional>
 
 #include "polychrome/cache.h"
 #include "polychrome/error.h"
@@ -23,21 +23,21 @@ Colorizer open_colorizer(const Mesh& mesh, const ColorizerOptions& options, cons
   const std::string dir = cache.dir.empty() ? default_cache_dir() : cache.dir;
   const uint64_t key = preprocess_key(mesh, options);
   out.path = cache_entry_path(dir, key);
-  if (auto blob = cache_load(out.path, key, &out.note)) {
-    try {
-      std::istringstream in(*blob);
-      Colorizer c = Colorizer::load_preprocessed(mesh, in, options);
+  // Streamed from and to the file: a 6.4M-face state is ~3 GB, never held in memory as a copy.
+  std::optional<Colorizer> loaded;
+  try {
+    if (cache_load(out.path, key, [&](std::istream& in) { loaded.emplace(Colorizer::load_preprocessed(mesh, in, options)); },
+                   &out.note)) {
       out.hit = true;
-      return c;
-    } catch (const std::exception& e) {
-      out.note = std::string("unusable entry: ") + e.what();  // rebuilt below
+      return std::move(*loaded);
     }
+  } catch (const std::exception& e) {
+    out.note = std::string("unusable entry: ") + e.what();  // rebuilt below
   }
+  loaded.reset();
   Colorizer c(mesh, options);
   try {
-    std::ostringstream os;
-    c.save_preprocessed(os);
-    cache_store(out.path, key, os.str());
+    cache_store(out.path, key, [&c](std::ostream& os) { c.save_preprocessed(os); });
     out.stored = true;
   } catch (const std::exception& e) {
     out.note = e.what();
