@@ -35,6 +35,7 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(ZLIB REQUIRED)  # the 3MF writer's zip (deflate, crc32)
 find_package(meshoptimizer REQUIRED CONFIG)  # src/multires: the proxy's simplification
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Graph's max-flow (propagation/label_refinement)
 
 # Debian's SuiteSparse 5.12 ships no CMake config: find CHOLMOD and UMFPACK by hand.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -75,6 +76,7 @@ target_link_libraries(polychrome_core
   PUBLIC Eigen3::Eigen $<BUILD_INTERFACE:polychrome_flags>
   PRIVATE $<BUILD_INTERFACE:polychrome_suitesparse>
           nlohmann_json::nlohmann_json fmt::fmt TBB::tbb nanoflann::nanoflann Threads::Threads ZLIB::ZLIB meshoptimizer::meshoptimizer
+          $<BUILD_INTERFACE:Boost::headers>  # header-only, used in the .cpp: not a dependency of the installed library
   # In the installed package SuiteSparse comes from polychromeConfig.cmake's own search.
   INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:polychrome::suitesparse>>)
 target_compile_definitions(polychrome_core PUBLIC EIGEN_MPL2_ONLY)

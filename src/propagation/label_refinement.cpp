@@ -1,14 +1,24 @@
 // polychrome — fuzzy band, then a minimum cut (see label_refinement.h).
+//
+// Cost linear in the faces: the band splits, per pair of labels, into connected components that
+// share nothing but the terminals, so each is cut on its own (in parallel) by Boykov–Kolmogorov
+// (Boost.Graph), whose search trees are reused between augmentations — on these planar, short-
+// range graphs its work grows with the band, where Dinic's phases grew with the band's width too.
 #include "polychrome/propagation/label_refinement.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <map>
-#include <queue>
-#include <utility>
 #include <functional>
+#include <limits>
+#include <queue>
 #include <string>
+#include <utility>
+
+#include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
+#include <boost/property_map/property_map.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 
@@ -18,76 +28,74 @@ namespace polychrome {
 
 namespace {
 constexpr const char* kWhere = "propagation/label_refinement";
+constexpr double kSaturated = 1e-12;  // a residual capacity at most this is a saturated arc
+
+/// A flow network in compressed rows: arc a goes from the node whose row holds it to head[a];
+/// reverse[a] is its paired arc (a → b and b → a are each other's reverse).
+struct Network {
+  int n = 0;
+  std::vector<int> offset, head, reverse;
+  std::vector<double> capacity;
+};
+
+/// Source side of a minimum cut of `net`: the nodes reachable from `source` in the residual graph
+/// of a maximum flow (the smallest source side, the same for every maximum flow).
+std::vector<char> source_side(const Network& net, int source, int sink) {
+  using Graph = boost::compressed_sparse_row_graph<boost::directedS>;
+  std::vector<std::pair<int, int>> arcs;
+  arcs.reserve(net.head.size());
+  for (int u = 0; u < net.n; ++u)
+    for (int a = net.offset[u]; a < net.offset[u + 1]; ++a) arcs.emplace_back(u, net.head[a]);
+  // Sorted by tail already: the graph's edge index of each arc is its position in `arcs`.
+  const Graph g(boost::edges_are_sorted, arcs.begin(), arcs.end(), net.n);
+  using Edge = boost::graph_traits<Graph>::edge_descriptor;
+  std::vector<Edge> edge_of(arcs.size());
+  const auto eindex = get(boost::edge_index, g);
+  for (auto [e, end] = edges(g); e != end; ++e) edge_of[get(eindex, *e)] = *e;
+  std::vector<Edge> reverse(arcs.size()), predecessor(net.n);
+  for (size_t a = 0; a < arcs.size(); ++a) reverse[a] = edge_of[net.reverse[a]];
+  std::vector<double> residual(arcs.size());
+  std::vector<boost::default_color_type> color(net.n);
+  std::vector<long> distance(net.n);
+  const auto vindex = get(boost::vertex_index, g);
+  boost::boykov_kolmogorov_max_flow(
+      g, boost::make_iterator_property_map(net.capacity.data(), eindex),
+      boost::make_iterator_property_map(residual.data(), eindex), boost::make_iterator_property_map(reverse.data(), eindex),
+      boost::make_iterator_property_map(predecessor.data(), vindex), boost::make_iterator_property_map(color.data(), vindex),
+      boost::make_iterator_property_map(distance.data(), vindex), vindex, source, sink);
+  std::vector<char> side(net.n, 0);
+  std::vector<int> queue = {source};
+  side[source] = 1;
+  for (size_t q = 0; q < queue.size(); ++q)
+    for (int a = net.offset[queue[q]]; a < net.offset[queue[q] + 1]; ++a)
+      if (residual[a] > kSaturated && !side[net.head[a]]) side[net.head[a]] = 1, queue.push_back(net.head[a]);
+  return side;
 }
+
+}  // namespace
 
 std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs, const std::vector<double>& capacity,
                               int source, int sink) {
   if (arcs.size() != capacity.size()) throw InputError(kWhere, "minimum_cut", "arcs and capacities differ in number");
-  // Residual graph: arc 2i is i's forward direction, 2i+1 its reverse (capacity 0).
-  std::vector<int> head(2 * arcs.size()), next(2 * arcs.size()), first(n, -1);
-  std::vector<double> cap(2 * arcs.size());
+  if (source < 0 || source >= n || sink < 0 || sink >= n || source == sink)
+    throw InputError(kWhere, "minimum_cut", "source or sink out of range");
+  // Each arc gets a reverse of capacity 0.
+  Network net;
+  net.n = n;
+  net.offset.assign(n + 1, 0);
+  for (const auto& arc : arcs) {
+    if (arc[0] < 0 || arc[0] >= n || arc[1] < 0 || arc[1] >= n) throw InputError(kWhere, "minimum_cut", "arc out of range");
+    ++net.offset[arc[0] + 1], ++net.offset[arc[1] + 1];
+  }
+  for (int u = 0; u < n; ++u) net.offset[u + 1] += net.offset[u];
+  std::vector<int> fill(net.offset.begin(), net.offset.end() - 1);
+  net.head.resize(2 * arcs.size()), net.reverse.resize(2 * arcs.size()), net.capacity.resize(2 * arcs.size());
   for (size_t i = 0; i < arcs.size(); ++i) {
-    const int u = arcs[i][0], v = arcs[i][1];
-    if (u < 0 || u >= n || v < 0 || v >= n) throw InputError(kWhere, "minimum_cut", "arc out of range");
-    head[2 * i] = v, cap[2 * i] = std::max(0.0, capacity[i]), next[2 * i] = first[u], first[u] = static_cast<int>(2 * i);
-    head[2 * i + 1] = u, cap[2 * i + 1] = 0, next[2 * i + 1] = first[v], first[v] = static_cast<int>(2 * i + 1);
+    const int u = arcs[i][0], v = arcs[i][1], p = fill[u]++, q = fill[v]++;
+    net.head[p] = v, net.capacity[p] = std::max(0.0, capacity[i]), net.reverse[p] = q;
+    net.head[q] = u, net.capacity[q] = 0, net.reverse[q] = p;
   }
-  std::vector<int> level(n), it(n), queue(n);
-  const double eps = 1e-12;
-  auto bfs = [&] {
-    std::fill(level.begin(), level.end(), -1);
-    int qh = 0, qt = 0;
-    queue[qt++] = source;
-    level[source] = 0;
-    while (qh < qt) {
-      const int u = queue[qh++];
-      for (int a = first[u]; a >= 0; a = next[a])
-        if (cap[a] > eps && level[head[a]] < 0) level[head[a]] = level[u] + 1, queue[qt++] = head[a];
-    }
-    return level[sink] >= 0;
-  };
-  // Iterative blocking-flow DFS.
-  std::vector<int> path_arc(n);
-  while (bfs()) {
-    for (int u = 0; u < n; ++u) it[u] = first[u];
-    for (;;) {
-      int u = source, depth = 0;
-      bool found = false;
-      while (true) {
-        if (u == sink) {
-          found = true;
-          break;
-        }
-        int& a = it[u];
-        while (a >= 0 && !(cap[a] > eps && level[head[a]] == level[u] + 1)) a = next[a];
-        if (a < 0) {  // dead end: retreat
-          if (depth == 0) break;
-          level[u] = -1;
-          --depth;
-          u = head[path_arc[depth] ^ 1];
-          it[u] = next[it[u]];
-          continue;
-        }
-        path_arc[depth++] = a;
-        u = head[a];
-      }
-      if (!found) break;
-      double f = std::numeric_limits<double>::infinity();
-      for (int d = 0; d < depth; ++d) f = std::min(f, cap[path_arc[d]]);
-      for (int d = 0; d < depth; ++d) cap[path_arc[d]] -= f, cap[path_arc[d] ^ 1] += f;
-    }
-  }
-  // Source side: reachable in the residual graph.
-  std::vector<char> side(n, 0);
-  int qh = 0, qt = 0;
-  queue[qt++] = source;
-  side[source] = 1;
-  while (qh < qt) {
-    const int u = queue[qh++];
-    for (int a = first[u]; a >= 0; a = next[a])
-      if (cap[a] > eps && !side[head[a]]) side[head[a]] = 1, queue[qt++] = head[a];
-  }
-  return side;
+  return source_side(net, source, sink);
 }
 
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
@@ -101,25 +109,27 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
   // Per face: mean propagated values, its two leading labels and their margin.
   std::vector<int> first_label(nf, -1), second_label(nf, -1);
   std::vector<double> margin(nf, 1.0), area(nf, 0.0);
-  std::vector<double> mean(K);
-  for (int f = 0; f < nf; ++f) {
-    std::fill(mean.begin(), mean.end(), 0.0);
-    bool colored = true;
-    for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
-      const int v = mesh.face_vertices[q];
-      colored = colored && lp.colored[v];
-      for (int k = 0; k < K; ++k) mean[k] += lp.p[size_t(v) * K + k];
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
+    std::vector<double> mean(K);
+    for (int f = r.begin(); f < r.end(); ++f) {
+      std::fill(mean.begin(), mean.end(), 0.0);
+      bool colored = true;
+      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
+        const int v = mesh.face_vertices[q];
+        colored = colored && lp.colored[v];
+        for (int k = 0; k < K; ++k) mean[k] += lp.p[size_t(v) * K + k];
+      }
+      if (!colored || face_labels[f] < 0) continue;
+      const int n = mesh.face_size(f);
+      int a = -1, b = -1;
+      for (int k = 0; k < K; ++k) {
+        if (a < 0 || mean[k] > mean[a]) b = a, a = k;
+        else if (b < 0 || mean[k] > mean[b]) b = k;
+      }
+      first_label[f] = a, second_label[f] = b;
+      margin[f] = (mean[a] - mean[b]) / n;
     }
-    if (!colored || face_labels[f] < 0) continue;
-    const int n = mesh.face_size(f);
-    int a = -1, b = -1;
-    for (int k = 0; k < K; ++k) {
-      if (a < 0 || mean[k] > mean[a]) b = a, a = k;
-      else if (b < 0 || mean[k] > mean[b]) b = k;
-    }
-    first_label[f] = a, second_label[f] = b;
-    margin[f] = (mean[a] - mean[b]) / n;
-  }
+  });
   for (int t = 0; t < mesh.num_triangles(); ++t) {
     const Tri& x = mesh.triangles[t];
     area[mesh.triangle_face[t]] +=
@@ -130,43 +140,60 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
   double mean_d = 0;
   for (double x : d) mean_d += x;
   mean_d = d.empty() ? 0 : mean_d / static_cast<double>(d.size());
-  struct Dual {
-    int f, g;
-    double cost;
-  };
-  std::vector<Dual> dual;
-  for (size_t e = 0; e < topo.edges.size(); ++e) {
-    if (topo.edge_triangle_offset[e + 1] - topo.edge_triangle_offset[e] != 2) continue;
-    const int f = mesh.triangle_face[topo.edge_triangles[topo.edge_triangle_offset[e]]];
-    const int g = mesh.triangle_face[topo.edge_triangles[topo.edge_triangle_offset[e] + 1]];
-    if (f == g) continue;
-    const double len = (mesh.positions[topo.edges[e][0]] - mesh.positions[topo.edges[e][1]]).norm();
-    const double crease = mean_d > 0 ? std::exp(-options.crease.strength * d[e] / mean_d) : 1.0;
-    dual.push_back({f, g, len * crease});
+  const size_t ne = topo.edges.size();
+  std::vector<int> dual_f(ne, -1), dual_g(ne, -1);
+  std::vector<double> dual_cost(ne, 0.0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ne, 16384), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t e = r.begin(); e < r.end(); ++e) {
+      if (topo.edge_triangle_offset[e + 1] - topo.edge_triangle_offset[e] != 2) continue;
+      const int f = mesh.triangle_face[topo.edge_triangles[topo.edge_triangle_offset[e]]];
+      const int g = mesh.triangle_face[topo.edge_triangles[topo.edge_triangle_offset[e] + 1]];
+      if (f == g) continue;
+      const double len = (mesh.positions[topo.edges[e][0]] - mesh.positions[topo.edges[e][1]]).norm();
+      const double crease = mean_d > 0 ? std::exp(-options.crease.strength * d[e] / mean_d) : 1.0;
+      dual_f[e] = f, dual_g[e] = g, dual_cost[e] = len * crease;
+    }
+  });
+  // Per face, its dual edges (in edge order): neighbour and cost.
+  std::vector<int> adj_offset(nf + 1, 0);
+  size_t num_dual = 0;
+  double total_len = 0;
+  for (size_t e = 0; e < ne; ++e)
+    if (dual_f[e] >= 0) ++adj_offset[dual_f[e] + 1], ++adj_offset[dual_g[e] + 1], ++num_dual, total_len += dual_cost[e];
+  for (int f = 0; f < nf; ++f) adj_offset[f + 1] += adj_offset[f];
+  std::vector<int> adj_face(adj_offset[nf]);
+  std::vector<double> adj_cost(adj_offset[nf]);
+  {
+    std::vector<int> fill(adj_offset.begin(), adj_offset.end() - 1);
+    for (size_t e = 0; e < ne; ++e)
+      if (dual_f[e] >= 0) {
+        const int f = dual_f[e], g = dual_g[e], p = fill[f]++, q = fill[g]++;
+        adj_face[p] = g, adj_cost[p] = dual_cost[e];
+        adj_face[q] = f, adj_cost[q] = dual_cost[e];
+      }
   }
   // The data term in the cut's units: a face of mean area at margin 1 weighs as much as cutting
   // `data` mean edges.
-  double total_area = 0, total_len = 0;
+  double total_area = 0;
   for (double x : area) total_area += x;
-  for (const Dual& x : dual) total_len += x.cost;
-  const double unit = total_area > 0 && !dual.empty() ? (total_len / dual.size()) / (total_area / nf) : 0.0;
+  const double unit = total_area > 0 && num_dual > 0 ? (total_len / num_dual) / (total_area / nf) : 0.0;
   std::vector<char> fuzzy(nf, 0);
   for (int f = 0; f < nf; ++f) fuzzy[f] = first_label[f] >= 0 && margin[f] < options.band;
   if (options.reach > 0) {  // bound the band: faces within reach of the propagated border
     std::vector<Vec3> centroid(nf, Vec3::Zero());
-    for (int f = 0; f < nf; ++f) {
-      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) centroid[f] += mesh.positions[mesh.face_vertices[q]];
-      centroid[f] /= std::max(1, mesh.face_size(f));
-    }
-    std::vector<std::vector<int>> adj(nf);
-    for (const Dual& x : dual) adj[x.f].push_back(x.g), adj[x.g].push_back(x.f);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
+      for (int f = r.begin(); f < r.end(); ++f) {
+        for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) centroid[f] += mesh.positions[mesh.face_vertices[q]];
+        centroid[f] /= std::max(1, mesh.face_size(f));
+      }
+    });
     std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    for (const Dual& x : dual)
-      if (face_labels[x.f] != face_labels[x.g]) {
-        const double h = 0.5 * (centroid[x.f] - centroid[x.g]).norm();
-        for (int f : {x.f, x.g})
+    for (size_t e = 0; e < ne; ++e)
+      if (dual_f[e] >= 0 && face_labels[dual_f[e]] != face_labels[dual_g[e]]) {
+        const double h = 0.5 * (centroid[dual_f[e]] - centroid[dual_g[e]]).norm();
+        for (int f : {dual_f[e], dual_g[e]})
           if (h < dist[f]) dist[f] = h, queue.push({h, f});
       }
     const double reach = options.reach * std::sqrt(total_area);
@@ -174,7 +201,8 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       const auto [d0, f] = queue.top();
       queue.pop();
       if (d0 > dist[f] || d0 > reach) continue;
-      for (int g : adj[f]) {
+      for (int i = adj_offset[f]; i < adj_offset[f + 1]; ++i) {
+        const int g = adj_face[i];
         const double nd = d0 + (centroid[f] - centroid[g]).norm();
         if (nd < dist[g]) dist[g] = nd, queue.push({nd, g});
       }
@@ -182,56 +210,118 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     for (int f = 0; f < nf; ++f)
       if (dist[f] > reach) fuzzy[f] = 0;
   }
-  // One cut per label pair.
-  std::map<std::pair<int, int>, std::vector<int>> pairs;
+  // Per pair of labels (a, b), a < b: its fuzzy faces, in face order.
+  auto pair_of = [&](int f) { return std::min(first_label[f], second_label[f]) * K + std::max(first_label[f], second_label[f]); };
+  std::vector<int> pair_offset(size_t(K) * K + 1, 0);
   for (int f = 0; f < nf; ++f)
-    if (fuzzy[f]) pairs[{std::min(first_label[f], second_label[f]), std::max(first_label[f], second_label[f])}].push_back(f);
-  std::vector<int> out = face_labels;
-  std::vector<int> node(nf, -1);
-  const double big = 1e30;
-  for (const auto& [ab, faces] : pairs) {
-    const auto [a, b] = ab;
-    for (size_t i = 0; i < faces.size(); ++i) node[faces[i]] = static_cast<int>(i);
-    const int n = static_cast<int>(faces.size()), source = n, sink = n + 1;
-    std::vector<std::array<int, 2>> arcs;
-    std::vector<double> cap;
-    bool touches_a = false, touches_b = false;
-    for (const Dual& x : dual) {
-      const int u = node[x.f] >= 0 && first_label[x.f] >= 0 ? node[x.f] : -1;
-      const int v = node[x.g] >= 0 && first_label[x.g] >= 0 ? node[x.g] : -1;
-      if (u >= 0 && v >= 0) {
-        arcs.push_back({u, v}), cap.push_back(x.cost);
-        arcs.push_back({v, u}), cap.push_back(x.cost);
-      } else if (u >= 0 || v >= 0) {
-        const int inside = u >= 0 ? u : v, other = u >= 0 ? x.g : x.f;
-        if (fuzzy[other]) continue;  // another pair's band: no terminal
-        if (face_labels[other] == a) arcs.push_back({source, inside}), cap.push_back(big), touches_a = true;
-        else if (face_labels[other] == b) arcs.push_back({inside, sink}), cap.push_back(big), touches_b = true;
-      }
-    }
-    if (options.data > 0)
-      for (int f : faces) {
-        const double w = options.data * unit * area[f] * margin[f];
-        if (first_label[f] == a) arcs.push_back({source, node[f]}), cap.push_back(w);
-        else arcs.push_back({node[f], sink}), cap.push_back(w);
-      }
-    if (touches_a && touches_b) {
-      const std::vector<char> side = minimum_cut(n + 2, arcs, cap, source, sink);
-      // Only faces connected to a terminal change: the source side becomes a, the rest b; parts
-      // of the band that touch no sure face keep their labels.
-      std::vector<std::vector<int>> adj(n + 2);
-      for (const auto& arc : arcs) adj[arc[0]].push_back(arc[1]), adj[arc[1]].push_back(arc[0]);
-      std::vector<char> reached(n + 2, 0);
-      std::vector<int> queue = {source, sink};
-      reached[source] = reached[sink] = 1;
-      for (size_t q = 0; q < queue.size(); ++q)
-        for (int w : adj[queue[q]])
-          if (!reached[w]) reached[w] = 1, queue.push_back(w);
-      for (int i = 0; i < n; ++i)
-        if (reached[i]) out[faces[i]] = side[i] ? a : b;
-    }
-    for (int f : faces) node[f] = -1;
+    if (fuzzy[f]) ++pair_offset[pair_of(f) + 1];
+  for (size_t p = 0; p + 1 < pair_offset.size(); ++p) pair_offset[p + 1] += pair_offset[p];
+  std::vector<int> band(pair_offset.back());
+  {
+    std::vector<int> fill(pair_offset.begin(), pair_offset.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      if (fuzzy[f]) band[fill[pair_of(f)]++] = f;
   }
+  // A pair is cut only where its band touches sure faces of both labels. Each connected component
+  // of a pair's band (through dual edges between its faces) is cut on its own: components share
+  // only the terminals, so the minimum cut of the whole is the union of theirs.
+  const double big = 1e30;
+  // A band face's neighbour outside its pair's band: +1 a sure a face (source), -1 a sure b face
+  // (sink), 0 neither (another pair's band gives no terminal).
+  auto sure_terminal = [&](int other, int a, int b) {
+    if (fuzzy[other]) return 0;
+    return face_labels[other] == a ? 1 : face_labels[other] == b ? -1 : 0;
+  };
+  std::vector<std::array<int, 3>> components;  // pair, first and end index into `comp_faces`
+  std::vector<int> comp_faces;
+  comp_faces.reserve(band.size());
+  std::vector<char> seen(nf, 0);
+  for (int a = 0; a < K; ++a)
+    for (int b = a + 1; b < K; ++b) {
+      const int p = a * K + b;
+      bool touches_a = false, touches_b = false;
+      for (int i = pair_offset[p]; i < pair_offset[p + 1]; ++i)
+        for (int j = adj_offset[band[i]]; j < adj_offset[band[i] + 1]; ++j) {
+          const int g = adj_face[j];
+          if (fuzzy[g] && pair_of(g) == p) continue;
+          const int t = sure_terminal(g, a, b);
+          touches_a = touches_a || t > 0, touches_b = touches_b || t < 0;
+        }
+      if (!touches_a || !touches_b) continue;
+      for (int i = pair_offset[p]; i < pair_offset[p + 1]; ++i) {
+        if (seen[band[i]]) continue;
+        const int start = static_cast<int>(comp_faces.size());
+        comp_faces.push_back(band[i]);
+        seen[band[i]] = 1;
+        for (size_t q = start; q < comp_faces.size(); ++q)
+          for (int j = adj_offset[comp_faces[q]]; j < adj_offset[comp_faces[q] + 1]; ++j) {
+            const int g = adj_face[j];
+            if (fuzzy[g] && pair_of(g) == p && !seen[g]) seen[g] = 1, comp_faces.push_back(g);
+          }
+        std::sort(comp_faces.begin() + start, comp_faces.end());
+        components.push_back({p, start, static_cast<int>(comp_faces.size())});
+      }
+    }
+  std::vector<int> out = face_labels;
+  std::vector<int> node(nf, -1);  // a face's index in its component
+  for (const auto& c : components)
+    for (int i = c[1]; i < c[2]; ++i) node[comp_faces[i]] = i - c[1];
+  tbb::parallel_for(size_t(0), components.size(), [&](size_t ci) {
+    const int p = components[ci][0], a = p / K, b = p % K;
+    const int* faces = comp_faces.data() + components[ci][1];
+    const int n = components[ci][2] - components[ci][1], source = n, sink = n + 1;
+    auto inside = [&](int g) { return fuzzy[g] && pair_of(g) == p; };
+    // Terminal capacities: sure neighbours of either label (uncuttable), and the data term.
+    std::vector<double> to_source(n, 0.0), to_sink(n, 0.0);
+    std::vector<char> has_source(n, 0), has_sink(n, 0);
+    for (int i = 0; i < n; ++i) {
+      const int f = faces[i];
+      for (int j = adj_offset[f]; j < adj_offset[f + 1]; ++j) {
+        const int g = adj_face[j];
+        if (inside(g)) continue;
+        const int t = sure_terminal(g, a, b);
+        if (t > 0) to_source[i] += big, has_source[i] = 1;
+        else if (t < 0) to_sink[i] += big, has_sink[i] = 1;
+      }
+      if (options.data > 0) {
+        const double w = options.data * unit * area[f] * margin[f];
+        if (first_label[f] == a) to_source[i] += w, has_source[i] = 1;
+        else to_sink[i] += w, has_sink[i] = 1;
+      }
+    }
+    // Faces connected to no terminal keep their labels (only possible without the data term:
+    // then a component touching no sure face is left as it is).
+    bool reached = false;
+    for (int i = 0; i < n && !reached; ++i) reached = has_source[i] || has_sink[i];
+    if (!reached) return;
+    Network net;
+    net.n = n + 2;
+    net.offset.assign(n + 3, 0);
+    for (int i = 0; i < n; ++i) {
+      for (int j = adj_offset[faces[i]]; j < adj_offset[faces[i] + 1]; ++j) net.offset[i + 1] += inside(adj_face[j]);
+      if (has_source[i]) ++net.offset[i + 1], ++net.offset[source + 1];
+      if (has_sink[i]) ++net.offset[i + 1], ++net.offset[sink + 1];
+    }
+    for (int u = 0; u < n + 2; ++u) net.offset[u + 1] += net.offset[u];
+    const int arcs = net.offset[n + 2];
+    net.head.resize(arcs), net.reverse.resize(arcs), net.capacity.resize(arcs);
+    std::vector<int> fill(net.offset.begin(), net.offset.end() - 1);
+    auto add = [&](int u, int v, double cu, double cv) {  // u → v (cu) paired with v → u (cv)
+      const int x = fill[u]++, y = fill[v]++;
+      net.head[x] = v, net.capacity[x] = cu, net.reverse[x] = y;
+      net.head[y] = u, net.capacity[y] = cv, net.reverse[y] = x;
+    };
+    for (int i = 0; i < n; ++i) {
+      for (int j = adj_offset[faces[i]]; j < adj_offset[faces[i] + 1]; ++j) {
+        const int g = adj_face[j];
+        if (inside(g) && node[g] > i) add(i, node[g], adj_cost[j], adj_cost[j]);
+      }
+      if (has_source[i]) add(source, i, to_source[i], 0.0);
+      if (has_sink[i]) add(i, sink, to_sink[i], 0.0);
+    }
+    const std::vector<char> side = source_side(net, source, sink);
+    for (int i = 0; i < n; ++i) out[faces[i]] = side[i] ? a : b;
+  });
   return out;
 }
 
