@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/label_refinement.h"
 #include "polychrome/scribbles/scribble_constraints.h"
 #include "polychrome/scribbles/scribbles_format.h"
 
@@ -149,14 +151,17 @@ py::tuple colorize(const Positions& V, const Indices& F, const py::object& scrib
                         owned(std::move(out.face_labels), {nf}));
 }
 
-/// One solve's outputs, shared by the views a Session hands out.
+/// One solve's outputs, shared by the views a Session hands out. The face labels after the cut
+/// (label_refinement) are computed when first read: a solve is an incremental update, the cut
+/// costs more, and colors and vertex labels do not depend on it.
 struct Result {
   std::vector<uint8_t> colors;        // #V × 3
   std::vector<int> vertex_labels;     // #V
-  std::vector<int> face_labels;       // #F
-  std::vector<double> probabilities;  // #V × K
+  std::vector<int> face_labels;       // #F: as propagated, then (once `cut` has run) after the cut
+  LabelProbabilities probabilities;   // #V × K
   int labels = 0;
   std::vector<std::string> label_colors;
+  mutable std::once_flag cut;
 };
 
 /// Preprocesses once; each change of the scribbles is answered incrementally (Colorizer::solve).
@@ -164,7 +169,9 @@ class Session {
  public:
   Session(const Positions& V, const Indices& F, const std::string& method, const std::string& weights)
       : mesh_(mesh_from_arrays(V, F)) {
-    const ColorizerOptions options = options_for(method, weights);
+    ColorizerOptions options = options_for(method, weights);
+    refinement_ = options.refinement;
+    options.refinement.enabled = false;  // the cut when face labels are read (Result)
     {
       py::gil_scoped_release unlocked;
       colorizer_ = std::make_unique<Colorizer>(mesh_, options);
@@ -243,8 +250,21 @@ class Session {
 
   py::array_t<uint8_t> colors() const { return view(result_->colors, {nv(), 3}); }
   py::array_t<int> vertex_labels() const { return view(result_->vertex_labels, {nv()}); }
-  py::array_t<int> face_labels() const { return view(result_->face_labels, {mesh_.num_faces()}); }
-  py::array_t<double> probabilities() const { return view(result_->probabilities, {nv(), result_->labels}); }
+  py::array_t<int> face_labels() const {
+    {
+      py::gil_scoped_release unlocked;
+      // Once per solve, before any view of its face labels exists (another thread reading them
+      // meanwhile waits here).
+      Result& r = const_cast<Result&>(*result_);
+      std::call_once(r.cut, [&] {
+        if (r.labels >= 2 && refinement_.enabled)
+          r.face_labels = refine_face_labels(colorizer_->mesh(), colorizer_->topology(), r.probabilities, r.face_labels,
+                                             refinement_);
+      });
+    }
+    return view(result_->face_labels, {mesh_.num_faces()});
+  }
+  py::array_t<double> probabilities() const { return view(result_->probabilities.p, {nv(), result_->labels}); }
 
  private:
   py::ssize_t nv() const { return mesh_.num_vertices(); }
@@ -283,7 +303,7 @@ class Session {
         out = c.colorize(s);
         r->labels = k.num_labels();
         r->label_colors = k.label_colors;
-        r->probabilities = c.last_probabilities().p;
+        r->probabilities = c.last_probabilities();
       }
     }
     r->colors = color_bytes(out.vertex_colors);
@@ -293,6 +313,7 @@ class Session {
   }
 
   Mesh mesh_;
+  RefinementOptions refinement_;
   std::unique_ptr<Colorizer> colorizer_;
   std::vector<Scribbles> history_;  // history_.back() is the current state; history_[0] is empty
   std::shared_ptr<const Result> result_;
@@ -384,7 +405,9 @@ PYBIND11_MODULE(polychrome, m) {
       .def_property_readonly("label_colors", &Session::label_colors, "The K label colors, label order.")
       .def_property_readonly("colors", &Session::colors, "uint8 (n, 3), read-only view")
       .def_property_readonly("vertex_labels", &Session::vertex_labels, "int32 (n,), read-only view")
-      .def_property_readonly("face_labels", &Session::face_labels, "int32 (m,), read-only view")
+      .def_property_readonly("face_labels", &Session::face_labels,
+                             "int32 (m,), read-only view: colorize()'s face labels, after the border cut, which\n"
+                             "runs when they are first read after a change (the strokes' solves skip it)")
       .def_property_readonly("probabilities", &Session::probabilities,
                              "float64 (n, K): P_k(v), the propagated probability of each label; read-only view");
 

@@ -8,7 +8,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -143,21 +146,68 @@ struct Session::Impl {
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
   std::vector<int> face_labels;             // #F of the current solve (empty without strokes), as propagated
+  long solve_generation = 0;                // bumped whenever face_labels (and the probabilities) change
   // The face labels after label_refinement's cut, computed when first asked for (the API's face
-  // labels, exports): the cut costs more than an incremental update, so strokes do not wait for it.
+  // labels, exports): the cut costs more than an incremental update, so strokes do not wait for
+  // it, and it runs outside the lock (1.3 s at 400K faces before it was linear; 0.2 s now) on a
+  // copy of its solve's probabilities. Kept for that solve only; a cut in progress is shared by
+  // the requests for the same solve.
   RefinementOptions refinement;
-  mutable std::vector<int> refined_face_labels;
-  mutable bool refined_valid = false;
+  std::function<void(long)> before_cut;  // SessionOptions::before_face_label_cut
+  using Labels = std::shared_ptr<const std::vector<int>>;
+  Labels refined;
+  long refined_generation = -1;
+  std::shared_future<Labels> pending;
+  long pending_generation = -1;
 
-  /// The face labels the CLI would write for the current solve (lock held).
-  const std::vector<int>& final_face_labels() const {
-    if (!refinement.enabled || face_labels.empty()) return face_labels;
-    if (!refined_valid) {
-      refined_face_labels = refine_face_labels(colorizer->mesh(), colorizer->topology(),
-                                               colorizer->last_probabilities(), face_labels, refinement);
-      refined_valid = true;
+  /// The face labels the CLI would write for the current solve. Called with `lock` held and
+  /// returns with it held, but the cut (when not already done for this solve) runs without it:
+  /// the session may move on meanwhile, and then the result, which belongs to the solve current
+  /// at the call, is returned but not kept. `probabilities`: that solve's, when the caller has
+  /// copied them already (else they are copied here).
+  Labels final_face_labels(std::unique_lock<std::mutex>& lock, const LabelProbabilities* probabilities = nullptr) {
+    if (!refinement.enabled || face_labels.empty()) return std::make_shared<const std::vector<int>>(face_labels);
+    const long generation = solve_generation;
+    if (refined && refined_generation == generation) return refined;
+    std::promise<Labels> promise;
+    const bool mine = !(pending.valid() && pending_generation == generation);
+    if (mine) pending = promise.get_future().share(), pending_generation = generation;
+    std::shared_future<Labels> result = pending;
+    LabelProbabilities copy;
+    std::vector<int> labels;
+    if (mine) {
+      if (!probabilities) copy = colorizer->last_probabilities(), probabilities = &copy;
+      labels = face_labels;
     }
-    return refined_face_labels;
+    // The mesh and topology never change once preprocessed; the colorizer lives as long as the session.
+    const Colorizer& c = *colorizer;
+    const RefinementOptions options = refinement;
+    const std::function<void(long)> hook = before_cut;
+    const long at_version = version;
+    lock.unlock();
+    if (mine) {
+      try {
+        if (hook) hook(at_version);
+        promise.set_value(std::make_shared<const std::vector<int>>(
+            refine_face_labels(c.mesh(), c.topology(), *probabilities, labels, options)));
+      } catch (...) {
+        promise.set_exception(std::current_exception());
+      }
+    }
+    Labels out;
+    std::exception_ptr error;
+    try {
+      out = result.get();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    if (mine) {
+      if (pending_generation == generation) pending = {}, pending_generation = -1;
+      if (out && solve_generation == generation) refined = out, refined_generation = generation;
+    }
+    if (error) std::rethrow_exception(error);
+    return out;
   }
 
   std::string save_error;
@@ -189,7 +239,7 @@ struct Session::Impl {
         colors = default_colors(mesh);
         vertex_labels.assign(mesh.num_vertices(), -1);
         face_labels.clear();
-        refined_valid = false;
+        ++solve_generation;
         label_colors.clear();
         constrained_vertices = labels = 0;
         uncolored_vertices = mesh.num_vertices();
@@ -204,7 +254,7 @@ struct Session::Impl {
         vertex_labels.assign(out.vertex_labels.begin(), out.vertex_labels.end());
         vertex_labels.resize(mesh.num_vertices(), -1);
         face_labels = std::move(out.face_labels);
-        refined_valid = false;
+        ++solve_generation;
         label_colors = k.label_colors;
         constrained_vertices = static_cast<int>(k.vertices.size());
         labels = k.num_labels();
@@ -286,6 +336,7 @@ Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
     throw InputError(options_.mesh_name, "", "the mesh has no triangles");
   validate_scribbles(initial, mesh_, "initial scribbles");
   impl_->method = options_.colorizer.method;
+  impl_->before_cut = options_.before_face_label_cut;
   impl_->history.push_back(HistoryState::share(initial, nullptr));
   impl_->scribbles = std::move(initial);
   impl_->colors = default_colors(mesh_);
@@ -523,9 +574,14 @@ std::vector<std::int32_t> Session::vertex_labels(long* version) const {
 
 const std::string& Session::mesh_hash() const { return impl_->mesh_hash; }
 std::string Session::labels_json() const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::unique_lock<std::mutex> lock(impl_->mutex);
   if (!impl_->colorizer) throw NotReadyError("the mesh is still being preprocessed");
-  return json{{"version", impl_->version}, {"labels", impl_->label_colors}, {"face_labels", impl_->final_face_labels()}}.dump();
+  // Version and label colors of the solve whose face labels are returned (the cut runs unlocked).
+  const long version = impl_->version;
+  const std::vector<std::string> label_colors = impl_->label_colors;
+  const Impl::Labels face_labels = impl_->final_face_labels(lock);
+  lock.unlock();
+  return json{{"version", version}, {"labels", label_colors}, {"face_labels", *face_labels}}.dump();
 }
 
 std::string Session::uncertainty_json() const {
@@ -565,8 +621,8 @@ std::string Session::export_mesh(const std::string& format) const {
 }
 
 Session::RegionsInput Session::regions_input() const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  const Impl& im = *impl_;
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  Impl& im = *impl_;
   if (!im.colorizer) throw NotReadyError("the mesh is still being preprocessed");
   if (!im.colored) throw NotReadyError("the current scribbles have no propagation: " + im.solve_error);
   RegionsInput r;
@@ -579,7 +635,6 @@ Session::RegionsInput Session::regions_input() const {
     return r;
   }
   r.probabilities = im.colorizer->last_probabilities();
-  r.face_labels = im.final_face_labels();
   std::vector<std::string> names;
   for (const Stroke& st : s.strokes) {
     const std::string c = stroke_color(st);
@@ -592,6 +647,8 @@ Session::RegionsInput Session::regions_input() const {
   if (static_cast<int>(r.label_rgb.size()) != r.probabilities.num_labels)
     throw SolverError("the propagation has " + std::to_string(r.probabilities.num_labels) + " labels for " +
                       std::to_string(r.label_rgb.size()) + " stroke colors");
+  // Last: the cut runs outside the lock, on the copy of this version's probabilities above.
+  r.face_labels = *im.final_face_labels(lock, &r.probabilities);
   return r;
 }
 

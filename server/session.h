@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ struct SessionOptions {
   std::string session_dir;         ///< scribbles.json is saved here after each change ("": not saved)
   ColorizerOptions colorizer;      ///< method and weights; `progress` is chained after the session's own
   size_t history_limit = 1000;     ///< scribble states kept for undo
+  /// Tests only: called in the requesting thread just before the face labels' cut runs, outside
+  /// the session's lock (other requests are answered meanwhile), with the version being cut.
+  std::function<void(long version)> before_face_label_cut;
 };
 
 /// Where the preprocessing is.

@@ -131,6 +131,18 @@ def test_colorize_gives_the_cli_labels_and_colors_on_a_real_mesh(demo, tmp_path)
     s = polychrome.Session(V, F)
     s.set_scribbles(scribbles)
     assert np.array_equal(s.vertex_labels, vl)
+    # The session's face labels are the CLI's too: after the border cut, which its solves skip
+    # and which runs when the face labels are read. The cut changes some faces here: the
+    # propagation's own labels (leading mean probability per face) differ from the CLI's.
+    uncut = s.probabilities[F].sum(axis=1).argmax(axis=1)
+    assert np.count_nonzero(uncut != fl) > 0, "the cut changes nothing on the camel: the test could not tell"
+    assert np.array_equal(s.face_labels, fl)
+    assert np.shares_memory(s.face_labels, s.face_labels)  # cut once per solve, then views
+    # After a change, the next read cuts the new solve, as a fresh colorize() would.
+    strokes = json.loads(scribbles.read_text())
+    strokes["strokes"] = strokes["strokes"][1:]
+    s.set_scribbles(strokes)
+    assert np.array_equal(s.face_labels, polychrome.colorize(V, F, strokes)[2])
 
 
 def cli_error(cli, *args):

@@ -1,0 +1,144 @@
+// The face labels' cut (label_refinement) runs when a client asks for face labels, outside the
+// session's lock: other requests are answered while it runs, and what it returns belongs to the
+// version it was asked at, even when a stroke arrives meanwhile.
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "polychrome/propagation/colorizer.h"
+#include "polychrome/scribbles/scribbles_format.h"
+#include "server_fixture.h"
+
+namespace polychrome::test {
+namespace {
+
+using json = nlohmann::json;
+
+/// Holds each cut (in the session's before_face_label_cut hook) until released; records the
+/// versions cut. A cut held under the session's lock would block every other request: the test
+/// then fails (after 60 s) instead of hanging.
+struct Gate {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<long> cut_versions;
+  bool open = false, timed_out = false;
+
+  void hold(long version) {
+    std::unique_lock<std::mutex> lock(m);
+    cut_versions.push_back(version);
+    cv.notify_all();
+    if (!cv.wait_for(lock, std::chrono::seconds(60), [&] { return open; })) timed_out = true;
+  }
+  bool wait_for_cuts(size_t n) {
+    std::unique_lock<std::mutex> lock(m);
+    return cv.wait_for(lock, std::chrono::seconds(60), [&] { return cut_versions.size() >= n; });
+  }
+  void release() {
+    std::lock_guard<std::mutex> lock(m);
+    open = true;
+    cv.notify_all();
+  }
+};
+
+/// Red on face 0, blue on the face nearest to 90° from it: a border elsewhere than two_strokes_json's.
+std::string quarter_strokes_json(const Mesh& m) {
+  auto centroid = [&](int f) {
+    Vec3 c = Vec3::Zero();
+    for (int q = m.face_offsets[f]; q < m.face_offsets[f + 1]; ++q) c += m.positions[m.face_vertices[q]];
+    return Vec3(c.normalized());
+  };
+  int best = 0;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (std::abs(centroid(f).dot(centroid(0))) < std::abs(centroid(best).dot(centroid(0)))) best = f;
+  json j = {{"format", "polychrome-scribbles"},
+            {"version", 1},
+            {"strokes",
+             {{{"color", "#ff0000"}, {"points", {{{"face", 0}, {"bary", {0.4, 0.3, 0.3}}}}}},
+              {{"color", "#0000ff"}, {"points", {{{"face", best}, {"bary", {0.3, 0.4, 0.3}}}}}}}}};
+  return j.dump();
+}
+
+std::vector<int> command_line_face_labels(const Mesh& m, const std::string& scribbles) {
+  return Colorizer(m, ColorizerOptions{}).colorize(parse_scribbles(scribbles)).face_labels;  // colorize --face-labels
+}
+
+TEST(HttpLazyCut, OtherRequestsAreAnsweredWhileTheCutRunsAndItsLabelsKeepTheirVersion) {
+  Gate gate;
+  server::SessionOptions so;
+  so.mesh_name = "sphere";
+  so.before_face_label_cut = [&gate](long version) { gate.hold(version); };
+  const Mesh m = server_mesh();
+  server::Session session(server_mesh(), Scribbles{}, so);
+  session.start();
+  ASSERT_TRUE(session.wait_ready(60));
+  server::HttpOptions ho;
+  ho.port = 0;
+  ho.web_dir = temp_dir();
+  server::HttpServer http(session, ho);
+  http.start();
+  auto client = [&] {
+    httplib::Client c("127.0.0.1", http.port());
+    c.set_read_timeout(120, 0);
+    return c;
+  };
+  auto c = client();
+  const std::string first = two_strokes_json(m), second = quarter_strokes_json(m);
+  auto put = c.Put("/api/scribbles", first, "application/json");
+  ASSERT_EQ(put->status, 200) << put->body;
+  const long v1 = parse_body(put)["version"].get<long>();
+
+  // A client asks for the face labels; the cut starts and is held.
+  json held;
+  std::thread asker([&] {
+    auto a = client();
+    auto r = a.Get("/api/face-labels");
+    if (r && r->status == 200) held = parse_body(r);
+  });
+  struct Finally {  // a failed assertion still releases the cut and joins the asker
+    Gate& gate;
+    std::thread& asker;
+    ~Finally() {
+      gate.release();
+      if (asker.joinable()) asker.join();
+    }
+  } finally{gate, asker};
+  ASSERT_TRUE(gate.wait_for_cuts(1));
+  EXPECT_EQ(gate.cut_versions[0], v1);
+  // Meanwhile: the colors are read and a new stroke set is put, both answered.
+  auto colors = c.Get("/api/colors");
+  ASSERT_TRUE(colors);
+  EXPECT_EQ(colors->status, 200);
+  EXPECT_EQ(colors->get_header_value("X-Polychrome-Version"), std::to_string(v1));
+  auto put2 = c.Put("/api/scribbles", second, "application/json");
+  ASSERT_TRUE(put2);
+  ASSERT_EQ(put2->status, 200) << put2->body;
+  const long v2 = parse_body(put2)["version"].get<long>();
+  EXPECT_GT(v2, v1);
+  gate.release();
+  asker.join();
+  EXPECT_FALSE(gate.timed_out) << "the other requests waited for the cut";
+
+  // The held answer is version 1's, equal to the command line's labels for the first strokes.
+  const std::vector<int> cli1 = command_line_face_labels(m, first), cli2 = command_line_face_labels(m, second);
+  ASSERT_NE(cli1, cli2) << "both stroke sets give the same labels: the test could not tell them apart";
+  ASSERT_FALSE(held.is_null()) << "the held face-labels request failed";
+  EXPECT_EQ(held["version"].get<long>(), v1);
+  EXPECT_EQ(held["face_labels"].get<std::vector<int>>(), cli1);
+  // Asked again, the labels are version 2's (a new cut, not the one that finished late).
+  const json now = parse_body(c.Get("/api/face-labels"));
+  EXPECT_EQ(now["version"].get<long>(), v2);
+  EXPECT_EQ(now["face_labels"].get<std::vector<int>>(), cli2);
+  ASSERT_EQ(gate.cut_versions.size(), 2u);
+  EXPECT_EQ(gate.cut_versions[1], v2);
+  // A third request for the same version reuses that cut.
+  EXPECT_EQ(parse_body(c.Get("/api/face-labels"))["face_labels"].get<std::vector<int>>(), cli2);
+  EXPECT_EQ(gate.cut_versions.size(), 2u);
+  http.stop();
+}
+
+}  // namespace
+}  // namespace polychrome::test
