@@ -204,7 +204,8 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       for (int i = adj_offset[f]; i < adj_offset[f + 1]; ++i) {
         const int g = adj_face[i];
         const double nd = d0 + (centroid[f] - centroid[g]).norm();
-        if (nd < dist[g]) dist[g] = nd, queue.push({nd, g});
+        // Beyond the reach a face is out of the band whatever its distance, and is not expanded.
+        if (nd < dist[g] && nd <= reach) dist[g] = nd, queue.push({nd, g});
       }
     }
     for (int f = 0; f < nf; ++f)
