@@ -251,18 +251,21 @@ class Session {
   py::array_t<uint8_t> colors() const { return view(result_->colors, {nv(), 3}); }
   py::array_t<int> vertex_labels() const { return view(result_->vertex_labels, {nv()}); }
   py::array_t<int> face_labels() const {
+    std::shared_ptr<const Result> r = result_;  // this solve's, even if another thread solves meanwhile
     {
       py::gil_scoped_release unlocked;
       // Once per solve, before any view of its face labels exists (another thread reading them
-      // meanwhile waits here).
-      Result& r = const_cast<Result&>(*result_);
-      std::call_once(r.cut, [&] {
-        if (r.labels >= 2 && refinement_.enabled)
-          r.face_labels = refine_face_labels(colorizer_->mesh(), colorizer_->topology(), r.probabilities, r.face_labels,
+      // meanwhile waits here). The Result was made non-const (solve()).
+      Result& w = const_cast<Result&>(*r);
+      std::call_once(w.cut, [&] {
+        if (w.labels >= 2 && refinement_.enabled)
+          w.face_labels = refine_face_labels(colorizer_->mesh(), colorizer_->topology(), w.probabilities, w.face_labels,
                                              refinement_);
       });
     }
-    return view(result_->face_labels, {mesh_.num_faces()});
+    const int* data = r->face_labels.data();
+    return array_over<int>(std::make_unique<std::shared_ptr<const Result>>(std::move(r)), data, {mesh_.num_faces()},
+                           false);
   }
   py::array_t<double> probabilities() const { return view(result_->probabilities.p, {nv(), result_->labels}); }
 
