@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +31,9 @@ struct SessionOptions {
   /// `colorize --proxy` writes). 0: everything at full resolution.
   int proxy_faces = 0;
   BandOptions band;  ///< the full-resolution band of the proxy path
+  /// Tests only: called in the requesting thread just before the face labels' cut runs, outside
+  /// the session's lock (other requests are answered meanwhile), with the version being cut.
+  std::function<void(long version)> before_face_label_cut;
 };
 
 /// Where the preprocessing is.
