@@ -12,6 +12,7 @@
 //   build/polychrome_bench --only nefertiti-x4
 //   build/polychrome_bench --only nefertiti-x64 --ordering amd    (fill-reducing order: metis, amd, auto)
 //   build/polychrome_bench --huge --only nefertiti-x256            (25.6M faces: ~20 GiB, not for CI)
+//   build/polychrome_bench --only nefertiti-x4 --repeat 40 --updates-only   (add / rm only, e.g. for perf record)
 // Above 2M faces the from-scratch reference (a second preprocessing) is skipped: max err "-".
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -78,6 +79,12 @@ Mesh subdivide(const Mesh& m) {
   return Mesh::from_triangles(std::move(p), std::move(t));
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
 double max_color_diff(const Coloring& a, const Coloring& b) {
   double d = 0;
   for (size_t i = 0; i < a.vertex_colors.size(); ++i)
@@ -105,6 +112,7 @@ struct Row {
   double solve60 = 0, exact60 = 0, approx_err = -1;
   int points60 = 0;
   bool approx60 = false;
+  double add_cpu = 0, remove_cpu = 0;  // CPU time (user + system, all threads) of add and rm: medians
 };
 
 static_assert(std::is_trivially_copyable_v<Row>);
@@ -120,7 +128,8 @@ std::string paper_ratio(int faces, double ours, bool pre) {
   return "-";
 }
 
-Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering) {
+Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering, int repeat,
+            bool updates_only) {
   Row r;
   Mesh mesh = read_mesh(path);
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
@@ -176,30 +185,49 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring s10 = c.solve(c10);  // the first solve of the session: 10 strokes
   r.solve = now() - t0;
-  t0 = now();
-  const std::vector<int> cut_labels =
-      refine_face_labels(c.mesh(), c.topology(), c.last_probabilities(), s10.face_labels, RefinementOptions{});
-  r.cut = now() - t0;
+  if (!updates_only) {
+    t0 = now();
+    const std::vector<int> cut_labels =
+        refine_face_labels(c.mesh(), c.topology(), c.last_probabilities(), s10.face_labels, RefinementOptions{});
+    r.cut = now() - t0;
+  }
   if (huge_row) s10 = {};  // no reference to compare with: one coloring held at a time, as a program
   c.rebase();  // while the user draws the next stroke: refactorize at these 10 (as the server does)
-  t0 = now();
-  Coloring s11 = c.solve(c11);  // one more stroke
-  r.add = now() - t0;
-  if (huge_row) s11 = {};
-  t0 = now();
-  c.solve(c10);  // undo it (a cached result)
-  r.undo = now() - t0;
-  c.solve(c11);
-  t0 = now();
-  Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
-  r.remove = now() - t0;
-  if (huge_row) s10b = {};
-  // POLYCHROME_BENCH_PROFILE=N: N more add/remove rounds (for perf record; not in the table).
-  if (const char* rep = std::getenv("POLYCHROME_BENCH_PROFILE"))
-    for (int i = 0, n = std::atoi(rep); i < n; ++i) {
-      c.solve(c11), c.solve(c10b);
-      c.solve(c10), c.rebase();
+  // add and rm: medians of `repeat` rounds (a single sample is noise on a loaded machine), wall and
+  // CPU time (user + system, all threads). Round 0 adds stroke 11 and removes stroke 1 (the
+  // table's historical pair); round i > 0 adds another stroke and removes stroke i + 1 (mod 10).
+  // Every round starts from the same base (the rebase at the 10 strokes): an add is one stroke
+  // more than the base, an rm that stroke plus one stroke fewer, as in the server after a stroke.
+  Scribbles extra = make_strokes(c.mesh(), c.topology(), std::max(repeat, 1), 13);
+  std::vector<Constraints> adds = {c11}, rms = {c10b};
+  for (int i = 1; i < repeat; ++i) {
+    Scribbles a = ten;
+    a.strokes.push_back(extra.strokes[i]);
+    adds.push_back(scribble_constraints(c.mesh(), c.topology(), c.locator(), a));
+    a.strokes.erase(a.strokes.begin() + i % 10);
+    rms.push_back(scribble_constraints(c.mesh(), c.topology(), c.locator(), a));
+  }
+  std::vector<double> add_wall, add_cpu, rm_wall, rm_cpu;
+  Coloring s11, s10b;
+  for (int i = 0; i < repeat; ++i) {
+    t0 = now();
+    double c1 = cpu_now();
+    Coloring a = c.solve(adds[i]);  // one more stroke
+    add_wall.push_back(now() - t0), add_cpu.push_back(cpu_now() - c1);
+    if (i == 0) {
+      t0 = now();
+      c.solve(c10);  // undo it (a cached result)
+      r.undo = now() - t0;
+      c.solve(c11);
     }
+    t0 = now();
+    c1 = cpu_now();
+    Coloring b = c.solve(rms[i]);  // remove another stroke (not cached)
+    rm_wall.push_back(now() - t0), rm_cpu.push_back(cpu_now() - c1);
+    if (i == 0 && !huge_row) s11 = std::move(a), s10b = std::move(b);
+  }
+  r.add = median(add_wall), r.add_cpu = median(add_cpu), r.remove = median(rm_wall), r.remove_cpu = median(rm_cpu);
+  if (updates_only) return r;
   // The feature line: the field updated locally, against a global solve of the same valleys.
   t0 = now();
   c.set_feature_triangles(line_triangles);
@@ -270,10 +298,14 @@ int main(int argc, char** argv) {
   const char* huge_env = std::getenv("POLYCHROME_BENCH_HUGE");
   bool huge = huge_env && *huge_env && std::strcmp(huge_env, "0") != 0;
   FillOrdering ordering = PropagationOptions{}.ordering;
+  int repeat = 5;
+  bool updates_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-faces") && i + 1 < argc) max_faces = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--huge")) huge = true;
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--updates-only")) updates_only = true;
     else if (!std::strcmp(argv[i], "--ordering") && i + 1 < argc) {
       const std::string o = argv[++i];
       if (o == "metis") ordering = FillOrdering::Metis;
@@ -284,7 +316,8 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering metis|amd|auto] [--huge]\n");
+      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering metis|amd|auto] [--huge] [--repeat N] "
+                   "[--updates-only]\n");
       return 2;
     }
   }
@@ -324,7 +357,7 @@ int main(int argc, char** argv) {
       close(pipefd[0]);
       Row r;
       try {
-        r = measure(k.name, (data / k.file).string(), k.subdiv, ordering);
+        r = measure(k.name, (data / k.file).string(), k.subdiv, ordering, repeat, updates_only);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "%s: %s\n", k.name.c_str(), e.what());
         _exit(1);
@@ -358,6 +391,8 @@ int main(int argc, char** argv) {
         1000 * r.undo, 1000 * r.remove, 1000 * r.cut, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
         r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
+    std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms\n", "", repeat, 1000 * r.add,
+                1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu);
     if (r.faces > 2000000)
       std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
                   "valleys %.0f, field %.0f, weights %.0f, factorization %.0f\n",

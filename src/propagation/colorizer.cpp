@@ -346,6 +346,9 @@ struct Colorizer::Impl {
   }
 };
 
+/// Leading probabilities closer than this to the second count as tied in the face-label shortcut.
+constexpr double kNearTie = 1e-9;
+
 Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, const LabelProbabilities& lp,
                                      bool face_labels) {
   const int nv = mesh.num_vertices(), K = lp.num_labels;
@@ -354,6 +357,8 @@ Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, con
   out.vertex_labels.assign(nv, -1);
   out.uncolored_vertices = lp.uncolored;
   const bool has_colors = mesh.colors && static_cast<int>(mesh.colors->size()) == nv;
+  // Vertices whose leading probability is within kNearTie of another label's (see the face labels).
+  std::vector<char> near_tie(face_labels ? nv : 0, 0);
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
     for (int v = r.begin(); v < r.end(); ++v) {
       if (!lp.colored[v]) {
@@ -364,20 +369,39 @@ Coloring coloring_from_probabilities(const Mesh& mesh, const Constraints& c, con
       // Y, U, V (or R, G, B) separately, since the operator is linear and Σ_k P_k = 1.
       const double* p = &lp.p[size_t(v) * K];
       Vec3 col = Vec3::Zero();
-      double best_p = 0;
+      double best_p = 0, second_p = 0;
       for (int k = 0; k < K; ++k) {
         col += p[k] * c.label_rgb[k];
-        if (p[k] > best_p) best_p = p[k], out.vertex_labels[v] = k;
+        if (p[k] > best_p) second_p = best_p, best_p = p[k], out.vertex_labels[v] = k;
+        else second_p = std::max(second_p, p[k]);
       }
       out.vertex_colors[v] = col.cwiseMax(0.0).cwiseMin(1.0);
+      if (face_labels && best_p - second_p < kNearTie) near_tie[v] = 1;
     }
   });
   if (!face_labels) return out;
   const int nf = mesh.num_faces();
   out.face_labels.assign(nf, -1);
+  // A face's label leads the sum of its vertices' probabilities. When its colored vertices share
+  // their leading label, each ahead of every other label by kNearTie or more, that label leads
+  // the sum strictly, rounding included (a sum's rounding error is ~1e-16 × the face's vertices):
+  // such faces take it from 4-byte vertex labels; only faces across a border (or at a near tie)
+  // read K probabilities per vertex. Uncolored vertices (label −1) add 0 to every sum.
   tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
     std::vector<double> mean(K);
     for (int f = r.begin(); f < r.end(); ++f) {
+      int shared = -1;
+      bool mixed = false;
+      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1] && !mixed; ++q) {
+        const int u = mesh.face_vertices[q], l = out.vertex_labels[u];
+        if (l < 0) continue;
+        if (near_tie[u] || (shared >= 0 && l != shared)) mixed = true;
+        shared = l;
+      }
+      if (!mixed) {
+        out.face_labels[f] = shared;
+        continue;
+      }
       std::fill(mean.begin(), mean.end(), 0.0);
       for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) {
         const double* p = &lp.p[size_t(mesh.face_vertices[q]) * K];

@@ -11,11 +11,14 @@
 // y = y_fixed + E_S λ + B τ (B: the couplings w_jr of the free neighbours j of R), the new
 // solution is x = A0⁻¹ y + E_R τ: the rows of S become free sources λ chosen so that x_S = c_S,
 // and the identity rows of R take values τ chosen so that their Laplacian rows hold. As
-// A0⁻¹ = P'L⁻ᵀL⁻¹P, every quantity that fixes λ and τ is an inner product of Z = L⁻¹P[E_S E_N Δy],
-// a forward solve restricted to the elimination-tree ancestors of S ∪ N ∪ supp Δy (a few
-// supernodes), and a dense (|S|+|R|)² system; one full backward solve Lᵀ gives x. Cost: a
-// stroke of 25 vertices ~ a tenth of a refactorization. Every such solve is checked against
-// the residual of the new system and falls back to a refactorization if it is not tiny.
+// A0⁻¹ = P'L⁻ᵀL⁻¹P, every quantity that fixes λ and τ is an inner product of Z = L⁻¹P[E_S B Δy]
+// (one column per added and per released vertex, K for Δy), a forward solve restricted to the
+// elimination-tree ancestors of S ∪ N(R) ∪ supp Δy (a few supernodes), and a dense (|S|+|R|)²
+// system; one full backward solve Lᵀ gives x (K − 1 columns, hand-written kernels for up to 8:
+// numerics/supernodal). Cost: a stroke of 25 vertices ~ a twentieth of a refactorization. Every
+// such solve is checked against the residual of the new system on the rows the update can
+// have made inexact (the changed vertices and their one-rings) and against the maximum principle
+// everywhere, and falls back to a refactorization if either fails.
 #include "polychrome/propagation/label_propagation.h"
 
 #include <algorithm>
@@ -41,7 +44,6 @@
 #include "polychrome/error.h"
 
 namespace polychrome {
-
 namespace {
 
 constexpr const char* kWhere = "propagation/label_propagation";
@@ -63,6 +65,8 @@ constexpr size_t kCachedResults = 4;
 constexpr size_t kCacheBytes = size_t(64) << 20;
 /// PropagationOptions::approximate_large_updates: the changes an approximate answer applies.
 constexpr int kApproximateRows = 200;
+/// An update whose probabilities leave [0, 1] by more than this is refactorized instead.
+constexpr double kUpdateRangeSlack = 1e-6;
 /// Rounding allowed below 0 in a symmetric solve's probabilities (the maximum principle).
 constexpr double kMaxPrincipleSlack = 1e-9;
 /// Literal weights: UMFPACK's reciprocal condition number below this counts as singular, and
@@ -259,14 +263,6 @@ struct LabelPropagator::Impl {
     for (int i = 0; i < nS; ++i) idx[S[i]] = i;
     for (int i = 0; i < nR; ++i) idx[R[i]] = i;
     auto free_both = [&](int j) { return !identity[j] && !base_identity[j]; };  // F0 \ S ∩ F1
-    // N: the free neighbours of R.
-    std::vector<int> N;
-    for (int r : R)
-      for (int q = ring_offset[r]; q < ring_offset[r + 1]; ++q) {
-        const int j = ring_vertex[q];
-        if (free_both(j) && idx[j] < 0) idx[j] = static_cast<int>(N.size()), N.push_back(j);
-      }
-    const int nN = static_cast<int>(N.size());
     // Δy = y_fixed − y0 (sparse, K target columns).
     std::vector<std::vector<std::pair<int, double>>> dy(K);
     auto add = [&](int v, int k, double val) {
@@ -292,11 +288,17 @@ struct LabelPropagator::Impl {
         const int j = ring_vertex[p];
         if (base_label[j] >= 0) add(s, target_col(base_label[j]), -weights.edge[ring_edge[p]]);
       }
-    // Z = L⁻¹ P [E_S, E_N, Δy] on the reached supernodes.
+    // Z = L⁻¹ P [E_S, B, Δy] on the reached supernodes; B's column r holds the couplings w_jr to
+    // the free neighbours j of r (one column per released vertex, not one per neighbour).
     std::vector<std::vector<std::pair<int, double>>> cols;
-    cols.reserve(nS + nN + K);
+    cols.reserve(nS + nR + K);
     for (int s : S) cols.push_back({{iperm[s], 1.0}});
-    for (int j : N) cols.push_back({{iperm[j], 1.0}});
+    for (int r : R) {
+      std::vector<std::pair<int, double>> b;
+      for (int p = ring_offset[r]; p < ring_offset[r + 1]; ++p)
+        if (free_both(ring_vertex[p])) b.emplace_back(iperm[ring_vertex[p]], weights.edge[ring_edge[p]]);
+      cols.push_back(std::move(b));
+    }
     for (auto& c : dy) cols.push_back(std::move(c));
     numerics::PathSolve ps;
     // Refactorize instead when Z would take over 128 MB or the update would cost more than
@@ -314,11 +316,11 @@ struct LabelPropagator::Impl {
     Eigen::MatrixXd G = Eigen::MatrixXd::Zero(Z.cols(), Z.cols());
     G.selfadjointView<Eigen::Upper>().rankUpdate(Z.transpose());
     G.triangularView<Eigen::StrictlyLower>() = G.transpose();
-    // x0 at S and N in target columns.
+    // x0 at S, Bᵀ x0 at R, in target columns.
     auto x0 = [&](int v, int k) { return base_col[k] >= 0 ? base_x[size_t(v) * Kb + base_col[k]] : 0.0; };
-    Eigen::MatrixXd BN = Eigen::MatrixXd::Zero(nN, nR);  // B_N(j, r) = w_jr
-    Eigen::MatrixXd LR = Eigen::MatrixXd::Zero(nR, nR);  // D_R − W_RR
-    Eigen::MatrixXd WRc = Eigen::MatrixXd::Zero(nR, K);  // W_{R,C1} c1
+    Eigen::MatrixXd LR = Eigen::MatrixXd::Zero(nR, nR);    // D_R − W_RR
+    Eigen::MatrixXd WRc = Eigen::MatrixXd::Zero(nR, K);    // W_{R,C1} c1
+    Eigen::MatrixXd BtX0 = Eigen::MatrixXd::Zero(nR, K);   // Bᵀ x0
     for (int r : R) {
       LR(idx[r], idx[r]) = degree[r];
       for (int p = ring_offset[r]; p < ring_offset[r + 1]; ++p) {
@@ -326,91 +328,103 @@ struct LabelPropagator::Impl {
         const double w = weights.edge[ring_edge[p]];
         if (col_of[j] < 0 && base_label[j] >= 0) LR(idx[r], idx[j]) -= w;  // j ∈ R
         else if (col_of[j] >= 0) WRc(idx[r], col_of[j]) += w;
-        else if (free_both(j)) BN(idx[j], idx[r]) = w;
+        else if (free_both(j))
+          for (int k = 0; k < K; ++k) BtX0(idx[r], k) += w * x0(j, k);
       }
     }
-    Eigen::MatrixXd xS(nS, K), xN(nN, K);
-    for (int i = 0; i < nS; ++i)
-      for (int k = 0; k < K; ++k) xS(i, k) = x0(S[i], k) + G(i, nS + nN + k);
-    for (int i = 0; i < nN; ++i)
-      for (int k = 0; k < K; ++k) xN(i, k) = x0(N[i], k) + G(nS + i, nS + nN + k);
-    const Eigen::MatrixXd GSB = G.block(0, nS, nS, nN) * BN;
-    const Eigen::MatrixXd GBB = BN.transpose() * G.block(nS, nS, nN, nN) * BN;
+    const int d0 = nS + nR;  // first Δy column
     Eigen::MatrixXd M(nS + nR, nS + nR), rhs(nS + nR, K);
     M.topLeftCorner(nS, nS) = G.topLeftCorner(nS, nS);
-    M.topRightCorner(nS, nR) = GSB;
-    M.bottomLeftCorner(nR, nS) = GSB.transpose();
-    M.bottomRightCorner(nR, nR) = GBB - LR;
+    M.topRightCorner(nS, nR) = G.block(0, nS, nS, nR);
+    M.bottomLeftCorner(nR, nS) = G.block(nS, 0, nR, nS);
+    M.bottomRightCorner(nR, nR) = G.block(nS, nS, nR, nR) - LR;
     for (int i = 0; i < nS; ++i)
-      for (int k = 0; k < K; ++k) rhs(i, k) = (col_of[S[i]] == k ? 1.0 : 0.0) - xS(i, k);
-    rhs.bottomRows(nR) = -(WRc + BN.transpose() * xN);
+      for (int k = 0; k < K; ++k) rhs(i, k) = (col_of[S[i]] == k ? 1.0 : 0.0) - (x0(S[i], k) + G(i, d0 + k));
+    rhs.bottomRows(nR) = -(WRc + BtX0 + G.block(nS, d0, nR, K));
     Eigen::MatrixXd sol = nS + nR > 0 ? Eigen::MatrixXd(M.fullPivLu().solve(rhs)) : Eigen::MatrixXd(0, K);
     if (!sol.allFinite()) return false;
-    // V = Z (coefficients): Δy columns as they are, λ on S, B_N τ on N.
+    // V = Z (coefficients): Δy columns as they are, λ on S, τ on B.
     // Only K − 1 columns go through the triangular solves: the new solution's rows sum to 1 in
     // every component it covers (the constant vector satisfies the Laplacian rows and every
     // constraint row holds one indicator), so the last column is 1 minus the others.
     const int Kc = K - 1;
-    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nN + K, Kc);
-    coef.topRows(nS) = sol.topRows(nS).leftCols(Kc);
-    coef.middleRows(nS, nN) = BN * sol.bottomRows(nR).leftCols(Kc);
+    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nR + K, Kc);
+    coef.topRows(nS + nR) = sol.leftCols(Kc);
     coef.bottomRows(K).setIdentity();
     const Eigen::MatrixXd V = Z * coef;
+    // Up to 8 columns, padded to 4 or 8 (zero columns stay zero): the backward solve's narrow kernels.
     numerics::RowMatrix& Y = work_y;
-    Y.resize(n, Kc);
+    Y.resize(n, Kc <= 8 ? (Kc + 3) / 4 * 4 : Kc);
     tbb::parallel_for(tbb::blocked_range<int>(0, n, kGrain), [&](const tbb::blocked_range<int>& range) {
       Y.middleRows(range.begin(), range.size()).setZero();
     });
-    for (size_t u = 0; u < rows.size(); ++u) Y.row(rows[u]) = V.row(u);
+    for (size_t u = 0; u < rows.size(); ++u) Y.row(rows[u]).head(Kc) = V.row(u);
     if (Kc > 0) numerics::backward_solve(supernodes, Y);
     std::vector<double>& X = *Xout;
     X.resize(size_t(n) * K);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, kGrain), [&](const tbb::blocked_range<int>& range) {
-      for (int v = range.begin(); v != range.end(); ++v) {
-        double* xv = &X[size_t(v) * K];
-        const double* yv = Kc > 0 ? &Y(iperm[v], 0) : nullptr;
-        const double* bv = &base_x[size_t(v) * Kb];
-        double sum = 0;
-        for (int k = 0; k < Kc; ++k) {
-          xv[k] = (base_col[k] >= 0 ? bv[base_col[k]] : 0.0) + yv[k];
-          sum += xv[k];
-        }
-        xv[Kc] = 1.0 - sum;
-      }
-    });
-    for (int i = 0; i < nR; ++i) {
-      double* xv = &X[size_t(R[i]) * K];
-      double sum = 0;
-      for (int k = 0; k < Kc; ++k) xv[k] += sol(nS + i, k), sum += xv[k];
-      xv[Kc] = 1.0 - sum;
-    }
-    // Residual of the new system on its free rows (relative to the row's degree), on the K − 1
-    // solved columns (the last one's is minus their sum).
-    const double worst = tbb::parallel_reduce(
-        tbb::blocked_range<int>(0, n, kGrain), 0.0,
-        [&](const tbb::blocked_range<int>& range, double acc) {
-          std::vector<double> r(std::max(Kc, 1));
-          for (int i = range.begin(); i != range.end(); ++i) {
-            if (identity[i]) continue;
-            for (int k = 0; k < Kc; ++k) r[k] = degree[i] * X[size_t(i) * K + k];
-            for (int p = ring_offset[i]; p < ring_offset[i + 1]; ++p) {
-              const int j = ring_vertex[p];
-              const double w = weights.edge[ring_edge[p]];
-              if (col_of[j] >= 0) {
-                if (col_of[j] < Kc) r[col_of[j]] -= w;
-              } else {
-                const double* xj = &X[size_t(j) * K];
-                for (int k = 0; k < Kc; ++k) r[k] -= w * xj[k];
-              }
-            }
+    for (int i = 0; i < nR; ++i)  // + E_R τ
+      for (int k = 0; k < Kc; ++k) Y(iperm[R[i]], k) += sol(nS + i, k);
+    using Range = std::pair<double, double>;  // min and max over the free rows (NaN: -inf, +inf)
+    const Range range = tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, n, kGrain), Range{INFINITY, -INFINITY},
+        [&](const tbb::blocked_range<int>& rows_v, Range acc) {
+          for (int v = rows_v.begin(); v != rows_v.end(); ++v) {
+            double* xv = &X[size_t(v) * K];
+            const double* yv = Kc > 0 ? &Y(iperm[v], 0) : nullptr;
+            const double* bv = &base_x[size_t(v) * Kb];
+            double sum = 0, lo = INFINITY, hi = -INFINITY;
             for (int k = 0; k < Kc; ++k) {
-              const double rel = degree[i] > 0 ? std::abs(r[k]) / degree[i] : std::abs(r[k]);
-              acc = std::isfinite(rel) ? std::max(acc, rel) : INFINITY;
+              xv[k] = (base_col[k] >= 0 ? bv[base_col[k]] : 0.0) + yv[k];
+              sum += xv[k];
+              lo = std::min(lo, xv[k]), hi = std::max(hi, xv[k]);
             }
+            xv[Kc] = 1.0 - sum;
+            if (identity[v]) continue;
+            lo = std::min(lo, xv[Kc]), hi = std::max(hi, xv[Kc]);
+            if (!std::isfinite(sum)) lo = -INFINITY, hi = INFINITY;
+            acc.first = std::min(acc.first, lo), acc.second = std::max(acc.second, hi);
           }
           return acc;
         },
-        [](double a, double b) { return std::max(a, b); });
+        [](Range a, Range b) { return Range{std::min(a.first, b.first), std::max(a.second, b.second)}; });
+    // Residual of the new system (relative to the row's degree, on the K − 1 solved columns: the
+    // last one's is minus their sum) on the rows it can be off: the free rows among the changed
+    // vertices (S, R, Q) and their one-rings. Elsewhere a row of the new system is the base's row
+    // (same couplings, same right-hand side up to Δy, which is exact), so its residual is that of
+    // the triangular solves with the base's factor whatever λ and τ are — the rounding of a
+    // from-scratch solve, which is not checked either. An inaccurate capacitance solution shows in
+    // the checked rows: x_S ≠ c_S in the rows around S, τ in R and around it.
+    std::vector<int> check;
+    for (const std::vector<int>* set : {&S, &R, &Q})
+      for (int v : *set) {
+        check.push_back(v);
+        check.insert(check.end(), ring_vertex.begin() + ring_offset[v], ring_vertex.begin() + ring_offset[v + 1]);
+      }
+    std::sort(check.begin(), check.end());
+    check.erase(std::unique(check.begin(), check.end()), check.end());
+    check.erase(std::remove_if(check.begin(), check.end(), [&](int v) { return identity[v] != 0; }), check.end());
+    double worst = 0;
+    std::vector<double> res(std::max(Kc, 1));
+    for (int i : check) {
+      for (int k = 0; k < Kc; ++k) res[k] = degree[i] * X[size_t(i) * K + k];
+      for (int p = ring_offset[i]; p < ring_offset[i + 1]; ++p) {
+        const int j = ring_vertex[p];
+        const double w = weights.edge[ring_edge[p]];
+        if (col_of[j] >= 0) {
+          if (col_of[j] < Kc) res[col_of[j]] -= w;
+        } else {
+          const double* xj = &X[size_t(j) * K];
+          for (int k = 0; k < Kc; ++k) res[k] -= w * xj[k];
+        }
+      }
+      for (int k = 0; k < Kc; ++k) {
+        const double rel = degree[i] > 0 ? std::abs(res[k]) / degree[i] : std::abs(res[k]);
+        worst = std::isfinite(rel) ? std::max(worst, rel) : INFINITY;
+      }
+    }
+    // Everywhere: finite probabilities within the maximum principle (a cheap guard, fused into
+    // the assembly above).
+    if (!(range.first >= -kUpdateRangeSlack && range.second <= 1 + kUpdateRangeSlack)) return false;
     return worst <= options.incremental_tolerance;
   }
 
