@@ -65,6 +65,9 @@ constexpr size_t kCachedResults = 4;
 constexpr size_t kCacheBytes = size_t(64) << 20;
 /// PropagationOptions::approximate_large_updates: the changes an approximate answer applies.
 constexpr int kApproximateRows = 200;
+/// An approximate answer's Gauss–Seidel relaxation: rings around the changed vertices, sweeps.
+constexpr int kRelaxRings = 4;
+constexpr int kRelaxSweeps = 30;
 /// An update whose probabilities leave [0, 1] by more than this is refactorized instead.
 constexpr double kUpdateRangeSlack = 1e-6;
 /// Rounding allowed below 0 in a symmetric solve's probabilities (the maximum principle).
@@ -227,8 +230,14 @@ struct LabelPropagator::Impl {
 
   /// The new solution from the base factorization (see the top of the file); false when the
   /// change is too large, the excluded components differ, or the result fails its residual check.
+  ///
+  /// released_columns > 0 (an approximate answer): when more vertices are released than this,
+  /// neighbouring released vertices are tied in groups (at most released_columns of them) that
+  /// share one value per label: the new system's energy minimized over that subspace (a Galerkin
+  /// solve — still a convex combination of the labels, rows summing to 1), exact everywhere but on
+  /// and around the released vertices; its residual is not checked (the maximum principle is).
   bool solve_from_base(const std::vector<int>& col_of, const std::vector<int>& ids, const std::vector<char>& identity,
-                       std::vector<double>* Xout, int* changed, bool* too_large = nullptr) {
+                       std::vector<double>* Xout, int* changed, bool* too_large = nullptr, int released_columns = 0) {
     if (too_large) *too_large = false;
     const int K = static_cast<int>(ids.size()), Kb = static_cast<int>(base_ids.size());
     if (K < 1) return false;
@@ -254,14 +263,20 @@ struct LabelPropagator::Impl {
       else if (c1 && c0 && ids[col_of[v]] != base_label[v]) Q.push_back(v);
     }
     *changed = static_cast<int>(S.size() + R.size() + Q.size());
-    if (*changed > options.max_incremental_rows) {
+    const int nS = static_cast<int>(S.size()), nR = static_cast<int>(R.size());
+    std::vector<int> idx(n, -1);  // position in S or in R
+    for (int i = 0; i < nS; ++i) idx[S[i]] = i;
+    for (int i = 0; i < nR; ++i) idx[R[i]] = i;
+    auto in_R = [&](int j) { return col_of[j] < 0 && base_label[j] >= 0; };  // (j next to R: not excluded)
+    // The unknowns τ of the released vertices: one each, or one per group (released_columns).
+    std::vector<int> group_of(nR);
+    for (int i = 0; i < nR; ++i) group_of[i] = i;
+    const bool grouped = released_columns > 0 && nR > released_columns;
+    const int nT = grouped ? group_released(R, idx, in_R, released_columns, &group_of) : nR;
+    if (nT < 0 || nS + nT + static_cast<int>(Q.size()) > options.max_incremental_rows) {
       if (too_large) *too_large = true;
       return false;
     }
-    const int nS = static_cast<int>(S.size()), nR = static_cast<int>(R.size());
-    std::vector<int> idx(n, -1);  // position in S, in R, or in N
-    for (int i = 0; i < nS; ++i) idx[S[i]] = i;
-    for (int i = 0; i < nR; ++i) idx[R[i]] = i;
     auto free_both = [&](int j) { return !identity[j] && !base_identity[j]; };  // F0 \ S ∩ F1
     // Δy = y_fixed − y0 (sparse, K target columns).
     std::vector<std::vector<std::pair<int, double>>> dy(K);
@@ -291,14 +306,12 @@ struct LabelPropagator::Impl {
     // Z = L⁻¹ P [E_S, B, Δy] on the reached supernodes; B's column r holds the couplings w_jr to
     // the free neighbours j of r (one column per released vertex, not one per neighbour).
     std::vector<std::vector<std::pair<int, double>>> cols;
-    cols.reserve(nS + nR + K);
+    cols.reserve(nS + nT + K);
     for (int s : S) cols.push_back({{iperm[s], 1.0}});
-    for (int r : R) {
-      std::vector<std::pair<int, double>> b;
-      for (int p = ring_offset[r]; p < ring_offset[r + 1]; ++p)
-        if (free_both(ring_vertex[p])) b.emplace_back(iperm[ring_vertex[p]], weights.edge[ring_edge[p]]);
-      cols.push_back(std::move(b));
-    }
+    cols.resize(nS + nT);  // a group's column: the sum of its vertices' (PathSolve adds repeated rows)
+    for (int i = 0; i < nR; ++i)
+      for (int p = ring_offset[R[i]]; p < ring_offset[R[i] + 1]; ++p)
+        if (free_both(ring_vertex[p])) cols[nS + group_of[i]].emplace_back(iperm[ring_vertex[p]], weights.edge[ring_edge[p]]);
     for (auto& c : dy) cols.push_back(std::move(c));
     numerics::PathSolve ps;
     // Refactorize instead when Z would take over 128 MB or the update would cost more than
@@ -318,38 +331,40 @@ struct LabelPropagator::Impl {
     G.triangularView<Eigen::StrictlyLower>() = G.transpose();
     // x0 at S, Bᵀ x0 at R, in target columns.
     auto x0 = [&](int v, int k) { return base_col[k] >= 0 ? base_x[size_t(v) * Kb + base_col[k]] : 0.0; };
-    Eigen::MatrixXd LR = Eigen::MatrixXd::Zero(nR, nR);    // D_R − W_RR
-    Eigen::MatrixXd WRc = Eigen::MatrixXd::Zero(nR, K);    // W_{R,C1} c1
-    Eigen::MatrixXd BtX0 = Eigen::MatrixXd::Zero(nR, K);   // Bᵀ x0
-    for (int r : R) {
-      LR(idx[r], idx[r]) = degree[r];
+    // The released rows (summed over each group: Pᵀ of them, P the grouping).
+    Eigen::MatrixXd LR = Eigen::MatrixXd::Zero(nT, nT);    // Pᵀ (D_R − W_RR) P
+    Eigen::MatrixXd WRc = Eigen::MatrixXd::Zero(nT, K);    // Pᵀ W_{R,C1} c1
+    Eigen::MatrixXd BtX0 = Eigen::MatrixXd::Zero(nT, K);   // Pᵀ Bᵀ x0
+    for (int i = 0; i < nR; ++i) {
+      const int r = R[i], g = group_of[i];
+      LR(g, g) += degree[r];
       for (int p = ring_offset[r]; p < ring_offset[r + 1]; ++p) {
         const int j = ring_vertex[p];
         const double w = weights.edge[ring_edge[p]];
-        if (col_of[j] < 0 && base_label[j] >= 0) LR(idx[r], idx[j]) -= w;  // j ∈ R
-        else if (col_of[j] >= 0) WRc(idx[r], col_of[j]) += w;
+        if (in_R(j)) LR(g, group_of[idx[j]]) -= w;
+        else if (col_of[j] >= 0) WRc(g, col_of[j]) += w;
         else if (free_both(j))
-          for (int k = 0; k < K; ++k) BtX0(idx[r], k) += w * x0(j, k);
+          for (int k = 0; k < K; ++k) BtX0(g, k) += w * x0(j, k);
       }
     }
-    const int d0 = nS + nR;  // first Δy column
-    Eigen::MatrixXd M(nS + nR, nS + nR), rhs(nS + nR, K);
+    const int d0 = nS + nT;  // first Δy column
+    Eigen::MatrixXd M(nS + nT, nS + nT), rhs(nS + nT, K);
     M.topLeftCorner(nS, nS) = G.topLeftCorner(nS, nS);
-    M.topRightCorner(nS, nR) = G.block(0, nS, nS, nR);
-    M.bottomLeftCorner(nR, nS) = G.block(nS, 0, nR, nS);
-    M.bottomRightCorner(nR, nR) = G.block(nS, nS, nR, nR) - LR;
+    M.topRightCorner(nS, nT) = G.block(0, nS, nS, nT);
+    M.bottomLeftCorner(nT, nS) = G.block(nS, 0, nT, nS);
+    M.bottomRightCorner(nT, nT) = G.block(nS, nS, nT, nT) - LR;
     for (int i = 0; i < nS; ++i)
       for (int k = 0; k < K; ++k) rhs(i, k) = (col_of[S[i]] == k ? 1.0 : 0.0) - (x0(S[i], k) + G(i, d0 + k));
-    rhs.bottomRows(nR) = -(WRc + BtX0 + G.block(nS, d0, nR, K));
-    Eigen::MatrixXd sol = nS + nR > 0 ? Eigen::MatrixXd(M.fullPivLu().solve(rhs)) : Eigen::MatrixXd(0, K);
+    rhs.bottomRows(nT) = -(WRc + BtX0 + G.block(nS, d0, nT, K));
+    Eigen::MatrixXd sol = nS + nT > 0 ? Eigen::MatrixXd(M.fullPivLu().solve(rhs)) : Eigen::MatrixXd(0, K);
     if (!sol.allFinite()) return false;
     // V = Z (coefficients): Δy columns as they are, λ on S, τ on B.
     // Only K − 1 columns go through the triangular solves: the new solution's rows sum to 1 in
     // every component it covers (the constant vector satisfies the Laplacian rows and every
     // constraint row holds one indicator), so the last column is 1 minus the others.
     const int Kc = K - 1;
-    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nR + K, Kc);
-    coef.topRows(nS + nR) = sol.leftCols(Kc);
+    Eigen::MatrixXd coef = Eigen::MatrixXd::Zero(nS + nT + K, Kc);
+    coef.topRows(nS + nT) = sol.leftCols(Kc);
     coef.bottomRows(K).setIdentity();
     const Eigen::MatrixXd V = Z * coef;
     // Up to 8 columns, padded to 4 or 8 (zero columns stay zero): the backward solve's narrow kernels.
@@ -363,7 +378,8 @@ struct LabelPropagator::Impl {
     std::vector<double>& X = *Xout;
     X.resize(size_t(n) * K);
     for (int i = 0; i < nR; ++i)  // + E_R τ
-      for (int k = 0; k < Kc; ++k) Y(iperm[R[i]], k) += sol(nS + i, k);
+      for (int k = 0; k < Kc; ++k) Y(iperm[R[i]], k) += sol(nS + group_of[i], k);
+    // Everywhere: finite probabilities within the maximum principle (a cheap guard, checked below).
     using Range = std::pair<double, double>;  // min and max over the free rows (NaN: -inf, +inf)
     const Range range = tbb::parallel_reduce(
         tbb::blocked_range<int>(0, n, kGrain), Range{INFINITY, -INFINITY},
@@ -387,6 +403,8 @@ struct LabelPropagator::Impl {
           return acc;
         },
         [](Range a, Range b) { return Range{std::min(a.first, b.first), std::max(a.second, b.second)}; });
+    if (!(range.first >= -kUpdateRangeSlack && range.second <= 1 + kUpdateRangeSlack)) return false;
+    if (grouped) return true;
     // Residual of the new system (relative to the row's degree, on the K − 1 solved columns: the
     // last one's is minus their sum) on the rows it can be off: the free rows among the changed
     // vertices (S, R, Q) and their one-rings. Elsewhere a row of the new system is the base's row
@@ -422,18 +440,84 @@ struct LabelPropagator::Impl {
         worst = std::isfinite(rel) ? std::max(worst, rel) : INFINITY;
       }
     }
-    // Everywhere: finite probabilities within the maximum principle (a cheap guard, fused into
-    // the assembly above).
-    if (!(range.first >= -kUpdateRangeSlack && range.second <= 1 + kUpdateRangeSlack)) return false;
     return worst <= options.incremental_tolerance;
   }
 
+  /// An approximate answer (thinned constraints, tied released vertices) relaxed toward the exact
+  /// one where it is furthest from it: Gauss–Seidel sweeps of the true new system's rows within
+  /// kRelaxRings rings of the changed vertices, the values beyond them held. Each step makes a row
+  /// a convex combination of its neighbours' (and constraints'), so rows stay in [0, 1] and sum to 1.
+  void relax_near_changes(const std::vector<int>& col_of, const std::vector<int>& ids,
+                          const std::vector<char>& identity, std::vector<double>* Xp) const {
+    const int K = static_cast<int>(ids.size());
+    std::vector<double>& X = *Xp;
+    std::vector<int> ring(n, -1), rows;
+    for (int v = 0; v < n; ++v) {
+      const int c = col_of[v], b = base_label[v];
+      if (identity[v] && c < 0) continue;  // excluded
+      if ((c >= 0) != (b >= 0) || (c >= 0 && ids[c] != b)) ring[v] = 0, rows.push_back(v);  // S, R, Q
+    }
+    for (size_t h = 0; h < rows.size(); ++h) {
+      const int v = rows[h];
+      if (ring[v] >= kRelaxRings) continue;
+      for (int p = ring_offset[v]; p < ring_offset[v + 1]; ++p)
+        if (ring[ring_vertex[p]] < 0) ring[ring_vertex[p]] = ring[v] + 1, rows.push_back(ring_vertex[p]);
+    }
+    rows.erase(std::remove_if(rows.begin(), rows.end(), [&](int v) { return identity[v] != 0; }), rows.end());
+    std::vector<double> acc(K);
+    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep)
+      for (int i : rows) {
+        std::fill(acc.begin(), acc.end(), 0.0);
+        for (int p = ring_offset[i]; p < ring_offset[i + 1]; ++p) {
+          const int j = ring_vertex[p];
+          const double w = weights.edge[ring_edge[p]];
+          if (col_of[j] >= 0) acc[col_of[j]] += w;
+          else
+            for (int k = 0; k < K; ++k) acc[k] += w * X[size_t(j) * K + k];
+        }
+        if (degree[i] > 0)
+          for (int k = 0; k < K; ++k) X[size_t(i) * K + k] = acc[k] / degree[i];
+      }
+  }
+
+  /// Ties the released vertices R into at most `budget` groups of neighbours (breadth-first along
+  /// R's own edges, the same size each, grown until they fit): group_of[i] is R[i]'s group.
+  /// Returns the group count, or −1 when R has more than `budget` connected pieces.
+  template <class InR>
+  int group_released(const std::vector<int>& R, const std::vector<int>& idx, const InR& in_R, int budget,
+                     std::vector<int>* group_of) const {
+    const int nR = static_cast<int>(R.size());
+    std::vector<int> queue;
+    for (int size = (nR + budget - 1) / budget;; size += std::max(1, size / 4)) {
+      group_of->assign(nR, -1);
+      int groups = 0, largest = 0;
+      for (int i = 0; i < nR && groups <= budget; ++i) {
+        if ((*group_of)[i] >= 0) continue;
+        queue.assign(1, i);
+        (*group_of)[i] = groups;
+        for (size_t h = 0; h < queue.size() && static_cast<int>(queue.size()) < size; ++h)
+          for (int p = ring_offset[R[queue[h]]]; p < ring_offset[R[queue[h]] + 1]; ++p) {
+            const int j = ring_vertex[p];
+            if (!in_R(j) || (*group_of)[idx[j]] >= 0 || static_cast<int>(queue.size()) >= size) continue;
+            (*group_of)[idx[j]] = groups;
+            queue.push_back(idx[j]);
+          }
+        largest = std::max(largest, static_cast<int>(queue.size()));
+        ++groups;
+      }
+      if (groups <= budget) return groups;
+      if (largest < size) return -1;  // no group reached its size: the pieces themselves are too many
+    }
+  }
+
   /// A change too large for an update, made small: of the newly constrained (and relabeled)
-  /// vertices only a spread-out subset, at most kApproximateRows in all, is applied (per label, no
-  /// two within r rings of each other, r doubling until they fit); the others keep the base's
-  /// state (free, or their base label). Released constraints (R) are all applied. False when even
-  /// those exceed the budget.
-  bool thin_change(std::vector<int>* col_of, std::vector<char>* identity, const std::vector<int>& ids) const {
+  /// vertices only a spread-out subset is applied (per label, no two within r rings of each other,
+  /// r doubling until they fit); the others keep the base's state (free, or their base label).
+  /// Released constraints (R) are all applied, tied in at most *released_columns groups
+  /// (solve_from_base). Both share kApproximateRows columns, the released ones up to half of them
+  /// when both need more. False when the changes that must be applied exceed the budget.
+  bool thin_change(std::vector<int>* col_of, std::vector<char>* identity, const std::vector<int>& ids,
+                   int* released_columns) const {
     const int K = static_cast<int>(ids.size());
     auto target_col = [&](int id) {
       for (int k = 0; k < K; ++k)
@@ -441,15 +525,20 @@ struct LabelPropagator::Impl {
       return -1;
     };
     std::vector<int> candidates;  // S, and Q whose base label is still a column
-    int kept = 0;                 // changes that must be applied
+    int kept = 0, released = 0;   // changes that must be applied: relabels from a vanished label, R
     for (int v = 0; v < n; ++v) {
       const int c1 = (*col_of)[v], b = base_label[v];
       if (c1 >= 0 && b < 0) candidates.push_back(v);
       else if (c1 >= 0 && ids[c1] != b) (target_col(b) >= 0 ? candidates.push_back(v) : void(++kept));
-      else if (c1 < 0 && b >= 0 && !(*identity)[v]) ++kept;
+      else if (c1 < 0 && b >= 0 && !(*identity)[v]) ++released;
     }
-    const int budget = kApproximateRows - kept;
-    if (budget < 1) return false;
+    const int rest = kApproximateRows - kept - static_cast<int>(candidates.size());
+    *released_columns = std::min(released, std::max(kApproximateRows / 2, rest));
+    const int budget = kApproximateRows - kept - *released_columns;
+    if (budget < 0 || (budget < 1 && !candidates.empty())) return false;
+    // All of them fit beside grouped released vertices: apply them (without a grouping the change
+    // was too costly as it is, and is thinned below).
+    if (released > *released_columns && static_cast<int>(candidates.size()) <= budget) return true;
     std::vector<int> picked, stamp(n, -1), queue;
     std::vector<int> blocked(n, -1);  // label column that blocks this vertex, for the current radius
     for (int radius = 1; radius <= (1 << 12); radius *= 2) {
@@ -582,9 +671,11 @@ struct LabelPropagator::Impl {
       if (!done && too_large && options.approximate_large_updates) {
         std::vector<int> col_a = col_of;
         std::vector<char> identity_a = identity;
-        int changed_a = 0;
-        if (thin_change(&col_a, &identity_a, ids) && solve_from_base(col_a, ids, identity_a, &X, &changed_a)) {
+        int changed_a = 0, released_columns = 0;
+        if (thin_change(&col_a, &identity_a, ids, &released_columns) &&
+            solve_from_base(col_a, ids, identity_a, &X, &changed_a, nullptr, released_columns)) {
           out.incremental = out.approximate = done = true;
+          relax_near_changes(col_of, ids, identity, &X);
         }
       }
     }

@@ -411,3 +411,105 @@ TEST(LabelPropagation, ChangeTooLargeForAnUpdateIsApproximateThenExact) {
   EXPECT_FALSE(d.approximate);
   EXPECT_LT(max_diff(d, LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids)), 1e-9);
 }
+
+TEST(LabelPropagation, ErasingALargeStrokeIsApproximateThenExact) {
+  // A torus (120 × 60 vertices, id = 60 i + j) with 10 strokes of 31 vertices and two bands of
+  // 80 × 9 = 720 vertices (thick strokes, beyond max_incremental_rows = 600). Erasing a band, and
+  // erasing one while drawing the other, are answered at once without a refactorization
+  // (approximate: the released vertices tied in groups), the drawn stroke's vertices exact, the
+  // answer most of the way from the previous colors to the exact ones; rebase() then gives the
+  // exact result, equal to a from-scratch solve.
+  Mesh m = test::torus(2, 0.6, 120, 60);
+  Topology t = build_topology(m);
+  const int nv = m.num_vertices();
+  const auto w = random_weights(t.edges.size(), 7, 1e-3);
+  PropagationOptions scratch, opts;
+  scratch.incremental = false;
+  opts.max_incremental_cost = 1e9;  // only the row limit (on a mesh this small a factorization costs less)
+  opts.approximate_large_updates = true;  // as the server's session
+  const std::vector<int> ids = {3, 8, 13};
+  std::vector<int> small_v, small_l;
+  for (int s = 0; s < 10; ++s)
+    for (int i = 0; i <= 30; ++i) small_v.push_back(i * 60 + 6 * s), small_l.push_back(s % 3);
+  auto band = [](int j0) {
+    std::vector<int> b;
+    for (int i = 40; i < 120; ++i)
+      for (int j = j0; j < j0 + 9; ++j) b.push_back(i * 60 + j);
+    return b;
+  };
+  const std::vector<int> band_a = band(1), band_b = band(30);
+  auto with = [&](const std::vector<int>& extra, int label, std::vector<int>* cv, std::vector<int>* cl) {
+    *cv = small_v, *cl = small_l;
+    for (int v : extra) cv->push_back(v), cl->push_back(label);
+  };
+  // Rings from the band (breadth-first), to tell near from far.
+  auto rings_from = [&](const std::vector<int>& seeds) {
+    std::vector<int> d(nv, -1), queue = seeds;
+    for (int v : seeds) d[v] = 0;
+    for (size_t h = 0; h < queue.size(); ++h)
+      for (int r = t.ring_offset[queue[h]]; r < t.ring_offset[queue[h] + 1]; ++r)
+        if (d[t.ring_vertex[r]] < 0) d[t.ring_vertex[r]] = d[queue[h]] + 1, queue.push_back(t.ring_vertex[r]);
+    return d;
+  };
+  struct Case {
+    const char* what;
+    std::vector<int> before;  // the band present in the base (label 1)
+    std::vector<int> after;   // the band drawn instead (label 2), or none
+  };
+  for (const Case& c : {Case{"erase a band", band_a, {}}, Case{"erase a band, draw another", band_a, band_b}}) {
+    SCOPED_TRACE(c.what);
+    LabelPropagator session(t, nv, symmetric(w), opts);
+    session.prefactor();
+    std::vector<int> cv, cl;
+    with(c.before, 1, &cv, &cl);
+    const auto before = session.solve(cv, cl, ids);
+    session.rebase();  // the base now holds the band (as after the idle thread's refactorization)
+    ASSERT_FALSE(session.exact_pending());
+    with(c.after, 2, &cv, &cl);
+    const auto first = session.solve(cv, cl, ids);
+    EXPECT_TRUE(first.approximate);
+    EXPECT_TRUE(session.exact_pending());
+    for (size_t q = 0; q < cv.size(); ++q) EXPECT_EQ(first.p[size_t(cv[q]) * 3 + cl[q]], 1.0);  // strokes exact
+    for (int v = 0; v < nv; ++v) {  // a convex combination of the labels
+      double sum = 0;
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(first.p[size_t(v) * 3 + k], 0.0);
+        sum += first.p[size_t(v) * 3 + k];
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-9);
+    }
+    const auto ref = LabelPropagator(t, nv, symmetric(w), scratch).solve(cv, cl, ids);
+    EXPECT_GT(max_diff(first, ref), 1e-9);  // an approximation indeed
+    std::vector<int> changed = c.before;  // far from both bands (the drawn one is thinned)
+    changed.insert(changed.end(), c.after.begin(), c.after.end());
+    const std::vector<int> d = rings_from(changed);
+    double far = 0, moved = 0, near = 0, near_moved = 0;
+    for (int v = 0; v < nv; ++v)
+      for (int k = 0; k < 3; ++k) {
+        const double e = std::abs(first.p[size_t(v) * 3 + k] - ref.p[size_t(v) * 3 + k]);
+        const double dm = std::abs(before.p[size_t(v) * 3 + k] - ref.p[size_t(v) * 3 + k]);
+        if (d[v] > 10) far = std::max(far, e), moved = std::max(moved, dm);
+        else near = std::max(near, e), near_moved = std::max(near_moved, dm);
+      }
+    // The first answer moves most of the way from the previous colors to the exact ones.
+    EXPECT_LT(far, 0.2 * moved) << "far from the changed bands";
+    EXPECT_LT(near, 0.2 * near_moved) << "within 10 rings of the changed bands";
+    EXPECT_GT(session.rebase(), 0.0);
+    EXPECT_FALSE(session.exact_pending());
+    const auto exact = session.solve(cv, cl, ids);
+    EXPECT_FALSE(exact.approximate);
+    EXPECT_LT(max_diff(exact, ref), 1e-9);
+    // Without approximate answers (the default), the same change is exact at once.
+    PropagationOptions exact_only = opts;
+    exact_only.approximate_large_updates = false;
+    LabelPropagator direct(t, nv, symmetric(w), exact_only);
+    direct.prefactor();
+    with(c.before, 1, &cv, &cl);
+    direct.solve(cv, cl, ids);
+    direct.rebase();
+    with(c.after, 2, &cv, &cl);
+    const auto d2 = direct.solve(cv, cl, ids);
+    EXPECT_FALSE(d2.approximate);
+    EXPECT_LT(max_diff(d2, ref), 1e-9);
+  }
+}
