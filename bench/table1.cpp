@@ -113,6 +113,10 @@ struct Row {
   int points60 = 0;
   bool approx60 = false;
   double add_cpu = 0, remove_cpu = 0;  // CPU time (user + system, all threads) of add and rm: medians
+  // A 700-vertex stroke erased: the first answer, the exact result, the first answer's distance to it.
+  double rmbig = 0, rmbig_exact = 0, rmbig_err = -1;
+  int points_big = 0;
+  bool rmbig_approx = false;
 };
 
 static_assert(std::is_trivially_copyable_v<Row>);
@@ -227,6 +231,40 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
     if (i == 0 && !huge_row) s11 = std::move(a), s10b = std::move(b);
   }
   r.add = median(add_wall), r.add_cpu = median(add_cpu), r.remove = median(rm_wall), r.remove_cpu = median(rm_cpu);
+  // rmbig: a 700-vertex stroke drawn (exact after a rebase, as the server's idle thread does), a
+  // small stroke after it (an update), then the big one erased: beyond an update, so the first
+  // answer is approximate; rexact: when the exact one is there (rebase + the same solve).
+  Coloring rmbig_first, rmbig_exact;
+  Constraints c_erased;
+  {
+    Scribbles big = ten, erased = ten;
+    Stroke big_stroke;  // the first seed whose walk reaches 700 vertices (or the longest of 100)
+    for (unsigned seed = 17; seed < 117 && big_stroke.points.size() < 700; ++seed) {
+      Stroke st = make_strokes(c.mesh(), c.topology(), 1, seed, 700).strokes[0];
+      if (st.points.size() > big_stroke.points.size()) big_stroke = std::move(st);
+    }
+    big.strokes.push_back(big_stroke);
+    const Stroke small = make_strokes(c.mesh(), c.topology(), 1, 19).strokes[0];
+    Scribbles big_small = big;
+    big_small.strokes.push_back(small);
+    erased.strokes.push_back(small);
+    const Constraints c_big = scribble_constraints(c.mesh(), c.topology(), c.locator(), big);
+    c_erased = scribble_constraints(c.mesh(), c.topology(), c.locator(), erased);
+    r.points_big = static_cast<int>(c_big.vertices.size() - c10.vertices.size());
+    c.solve(c_big);
+    c.rebase();
+    c.solve(scribble_constraints(c.mesh(), c.topology(), c.locator(), big_small));
+    t0 = now();
+    rmbig_first = c.solve(c_erased);
+    r.rmbig = now() - t0;
+    r.rmbig_approx = rmbig_first.approximate;
+    t0 = now();
+    c.rebase();
+    rmbig_exact = c.solve(c_erased);
+    r.rmbig_exact = rmbig_first.approximate ? now() - t0 + r.rmbig : r.rmbig;
+    if (rmbig_exact.approximate) std::fprintf(stderr, "%s: the exact rmbig result did not follow\n", name.c_str());
+    if (huge_row) rmbig_first = {}, rmbig_exact = {};
+  }
   if (updates_only) return r;
   // The feature line: the field updated locally, against a global solve of the same valleys.
   t0 = now();
@@ -281,6 +319,9 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   r.refactor = now() - t0;
   r.err = std::max({max_color_diff(s10, f10), max_color_diff(s11, ref.solve(c11)), max_color_diff(s10b, ref.solve(c10b)),
                     max_color_diff(cached10, f10)});
+  const Coloring f_erased = ref.solve(c_erased);
+  r.err = std::max(r.err, max_color_diff(rmbig_exact, f_erased));
+  r.rmbig_err = max_color_diff(rmbig_first, f_erased);
   const Coloring f60 = ref.solve(c60);
   r.err = std::max(r.err, max_color_diff(exact60, f60));
   r.approx_err = max_color_diff(first60, f60);
@@ -338,14 +379,14 @@ int main(int argc, char** argv) {
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
       {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
               "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
               "solve", "refac", "add", "undo", "rm", "cut", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
-              "csolve", "max err", "peak", "paper", "paper", "paper");
+              "csolve", "rmbig", "rexact", "~err", "max err", "peak", "paper", "paper", "paper");
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s | %6s %6s %6s | %7s | %8s | %5s %5s %5s\n",
               "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "ms", "s", "s", "(1/255)",
-              "ms", "", "s", "MiB", "s", "s", "(1/255)", "MiB", "prep", "solve", "add");
+              "ms", "", "s", "MiB", "s", "s", "s", "s", "(1/255)", "(1/255)", "MiB", "prep", "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
     if (k.huge && !huge) continue;
@@ -382,17 +423,19 @@ int main(int argc, char** argv) {
     const std::string err = r.err < 0 ? "-" : fmt::format("{:.2f}", 255 * r.err);
     const std::string approx_err = r.approx_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.approx_err);
     const std::string field_err = r.line_field_err < 0 ? "-" : fmt::format("{:.0e}", r.line_field_err);
+    const std::string rmbig_err = r.rmbig_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.rmbig_err);
     std::printf(
         "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f %6.0f | "
-        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %7s | %8.0f | %5s %5s %5s\n",
+        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %6.3f %6.3f %6s | %7s | %8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
         r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
         1000 * r.undo, 1000 * r.remove, 1000 * r.cut, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
-        r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        r.line_solve, r.cache_mib, r.load, r.cached_solve, r.rmbig, r.rmbig_exact, rmbig_err.c_str(), err.c_str(), r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
-    std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms\n", "", repeat, 1000 * r.add,
-                1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu);
+    std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms; rmbig: %d vertices erased, %s\n",
+                "", repeat, 1000 * r.add, 1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu, r.points_big,
+                r.rmbig_approx ? "approximate first answer" : "exact at once");
     if (r.faces > 2000000)
       std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
                   "valleys %.0f, field %.0f, weights %.0f, factorization %.0f\n",
@@ -411,7 +454,9 @@ int main(int argc, char** argv) {
       "strokes of 60 vertices (beyond an update: an approximate answer, ~err from the exact colors), exact: when its exact\n"
       "result is there (rebase, as the server's idle thread does). line: a hand-drawn feature line (field updated from\n"
       "its factorization, penalties, weights), fielderr: its field's largest difference from a global re-solve, lsolve:\n"
-      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
+      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. rmbig: a\n"
+      "700-vertex stroke erased (after a rebase at it and one small stroke), the first answer; rexact: its exact\n"
+      "result (rebase); ~err: the first answer's distance to it. paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
       "time / ours (its online time against our solve and add).\n");
   return 0;
 }

@@ -1,4 +1,6 @@
 // The server's session without HTTP: history, solving, saving, resuming, the binary geometry.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -8,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "polychrome/error.h"
+#include "polychrome/propagation/colorizer.h"
 #include "server_fixture.h"
 #include "session.h"
 #include "session_store.h"
@@ -262,6 +265,49 @@ TEST(Session, ConcurrentChangesAndReadsStayConsistent) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(s.version(), 21);  // 20 changes + the solve of the initial state once ready
   EXPECT_EQ(s.scribbles().strokes.size(), 1u);
+}
+
+TEST(Session, ErasingALargeStrokeAnswersAtOnceThenPublishesTheExactColors) {
+  // A 700-vertex cap stroke (beyond an update: an approximate first answer) beside two small
+  // strokes; once its exact colors are published, the cap is erased: the session answers with a
+  // new version at once (no refactorization in the request), and its idle thread publishes the
+  // exact colors as the next version, equal to a from-scratch colorization.
+  const Mesh m = icosphere(5);
+  std::vector<int> by_z(m.num_vertices());
+  for (int v = 0; v < m.num_vertices(); ++v) by_z[v] = v;
+  std::sort(by_z.begin(), by_z.end(), [&](int a, int b) { return m.positions[a].z() > m.positions[b].z(); });
+  nlohmann::json cap = nlohmann::json::array(), low = nlohmann::json::array(), side = nlohmann::json::array();
+  for (int i = 0; i < 700; ++i) cap.push_back({{"vertex", by_z[i]}});
+  low.push_back({{"vertex", by_z.back()}});
+  side.push_back({{"vertex", by_z[m.num_vertices() / 2]}});
+  auto scribbles = [&](bool with_cap) {
+    nlohmann::json strokes = {{{"color", "#ff0000"}, {"points", low}}, {{"color", "#0000ff"}, {"points", side}}};
+    if (with_cap) strokes.push_back({{"color", "#00ff00"}, {"points", cap}});
+    return nlohmann::json{{"format", "polychrome-scribbles"}, {"version", 1}, {"strokes", strokes}}.dump();
+  };
+  SessionOptions o = options_in(temp_dir());
+  // Only the row limit (600 changed vertices): on a mesh this small a refactorization costs less
+  // than a large update, so the cost limit alone would refactorize at once.
+  o.colorizer.solver.max_incremental_cost = 1e9;
+  Session s(m, {}, o);
+  s.start();
+  ASSERT_TRUE(s.wait_ready(600));
+  auto wait_for_version = [&](long v) {
+    for (int i = 0; i < 6000 && s.version() < v; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return s.version();
+  };
+  const long drawn = s.set_scribbles_json(scribbles(true));
+  EXPECT_EQ(wait_for_version(drawn + 1), drawn + 1) << "the cap's exact colors were not published";
+  const long erased = s.set_scribbles_json(scribbles(false));
+  EXPECT_EQ(erased, drawn + 2);
+  EXPECT_EQ(wait_for_version(erased + 1), erased + 1) << "the exact colors after the erase were not published";
+  long version = 0;
+  const auto rgb = s.colors_rgb8(&version);
+  EXPECT_EQ(version, erased + 1);
+  Colorizer ref(m, ColorizerOptions{});  // the library's default: exact at once
+  const Coloring c = ref.colorize(parse_scribbles(scribbles(false)));
+  for (int v = 0; v < m.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(rgb[3 * v + k], std::lround(255 * c.vertex_colors[v][k]), 1) << "vertex " << v;
 }
 
 // ---------------------------------------------------------------- session folders
