@@ -12,6 +12,7 @@
 //   build/polychrome_bench --only nefertiti-x4
 //   build/polychrome_bench --only nefertiti-x64 --ordering amd    (fill-reducing order: metis, amd, auto)
 //   build/polychrome_bench --huge --only nefertiti-x256            (25.6M faces: ~20 GiB, not for CI)
+//   build/polychrome_bench --only nefertiti-x4 --repeat 40 --updates-only   (add / rm only, e.g. for perf record)
 // Above 2M faces the from-scratch reference (a second preprocessing) is skipped: max err "-".
 #include <malloc.h>
 #include <sys/resource.h>
@@ -86,6 +87,12 @@ Mesh subdivide(const Mesh& m) {
   return Mesh::from_triangles(std::move(p), std::move(t));
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
 double max_color_diff(const Coloring& a, const Coloring& b) {
   double d = 0;
   for (size_t i = 0; i < a.vertex_colors.size(); ++i)
@@ -115,6 +122,11 @@ struct Row {
   double solve60 = 0, exact60 = 0, approx_err = -1;
   int points60 = 0;
   bool approx60 = false;
+  double add_cpu = 0, remove_cpu = 0;  // CPU time (user + system, all threads) of add and rm: medians
+  // A 700-vertex stroke erased: the first answer, the exact result, the first answer's distance to it.
+  double rmbig = 0, rmbig_exact = 0, rmbig_err = -1;
+  int points_big = 0;
+  bool rmbig_approx = false;
 };
 
 static_assert(std::is_trivially_copyable_v<Row>);
@@ -130,7 +142,8 @@ std::string paper_ratio(int faces, double ours, bool pre) {
   return "-";
 }
 
-Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering) {
+Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering, int repeat,
+            bool updates_only) {
   Row r;
   Mesh mesh = read_mesh(path);
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
@@ -197,30 +210,83 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   t0 = now();
   Coloring s10 = c.solve(c10);  // the first solve of the session: 10 strokes
   r.solve = now() - t0;
-  t0 = now();
-  const std::vector<int> cut_labels =
-      refine_face_labels(c.mesh(), c.topology(), c.last_probabilities(), s10.face_labels, RefinementOptions{});
-  r.cut = now() - t0;
+  if (!updates_only) {
+    t0 = now();
+    const std::vector<int> cut_labels =
+        refine_face_labels(c.mesh(), c.topology(), c.last_probabilities(), s10.face_labels, RefinementOptions{});
+    r.cut = now() - t0;
+  }
   if (huge_row) s10 = {};  // no reference to compare with: one coloring held at a time, as a program
   c.rebase();  // while the user draws the next stroke: refactorize at these 10 (as the server does)
-  t0 = now();
-  Coloring s11 = c.solve(c11);  // one more stroke
-  r.add = now() - t0;
-  if (huge_row) s11 = {};
-  t0 = now();
-  c.solve(c10);  // undo it (a cached result)
-  r.undo = now() - t0;
-  c.solve(c11);
-  t0 = now();
-  Coloring s10b = c.solve(c10b);  // remove another stroke (not cached)
-  r.remove = now() - t0;
-  if (huge_row) s10b = {};
-  // POLYCHROME_BENCH_PROFILE=N: N more add/remove rounds (for perf record; not in the table).
-  if (const char* rep = std::getenv("POLYCHROME_BENCH_PROFILE"))
-    for (int i = 0, n = std::atoi(rep); i < n; ++i) {
-      c.solve(c11), c.solve(c10b);
-      c.solve(c10), c.rebase();
+  // add and rm: medians of `repeat` rounds (a single sample is noise on a loaded machine), wall and
+  // CPU time (user + system, all threads). Round 0 adds stroke 11 and removes stroke 1 (the
+  // table's historical pair); round i > 0 adds another stroke and removes stroke i + 1 (mod 10).
+  // Every round starts from the same base (the rebase at the 10 strokes): an add is one stroke
+  // more than the base, an rm that stroke plus one stroke fewer, as in the server after a stroke.
+  Scribbles extra = make_strokes(c.mesh(), c.topology(), std::max(repeat, 1), 13);
+  std::vector<Constraints> adds = {c11}, rms = {c10b};
+  for (int i = 1; i < repeat; ++i) {
+    Scribbles a = ten;
+    a.strokes.push_back(extra.strokes[i]);
+    adds.push_back(scribble_constraints(c.mesh(), c.topology(), c.locator(), a));
+    a.strokes.erase(a.strokes.begin() + i % 10);
+    rms.push_back(scribble_constraints(c.mesh(), c.topology(), c.locator(), a));
+  }
+  std::vector<double> add_wall, add_cpu, rm_wall, rm_cpu;
+  Coloring s11, s10b;
+  for (int i = 0; i < repeat; ++i) {
+    t0 = now();
+    double c1 = cpu_now();
+    Coloring a = c.solve(adds[i]);  // one more stroke
+    add_wall.push_back(now() - t0), add_cpu.push_back(cpu_now() - c1);
+    if (i == 0) {
+      t0 = now();
+      c.solve(c10);  // undo it (a cached result)
+      r.undo = now() - t0;
+      c.solve(c11);
     }
+    t0 = now();
+    c1 = cpu_now();
+    Coloring b = c.solve(rms[i]);  // remove another stroke (not cached)
+    rm_wall.push_back(now() - t0), rm_cpu.push_back(cpu_now() - c1);
+    if (i == 0 && !huge_row) s11 = std::move(a), s10b = std::move(b);
+  }
+  r.add = median(add_wall), r.add_cpu = median(add_cpu), r.remove = median(rm_wall), r.remove_cpu = median(rm_cpu);
+  // rmbig: a 700-vertex stroke drawn (exact after a rebase, as the server's idle thread does), a
+  // small stroke after it (an update), then the big one erased: beyond an update, so the first
+  // answer is approximate; rexact: when the exact one is there (rebase + the same solve).
+  Coloring rmbig_first, rmbig_exact;
+  Constraints c_erased;
+  {
+    Scribbles big = ten, erased = ten;
+    Stroke big_stroke;  // the first seed whose walk reaches 700 vertices (or the longest of 100)
+    for (unsigned seed = 17; seed < 117 && big_stroke.points.size() < 700; ++seed) {
+      Stroke st = make_strokes(c.mesh(), c.topology(), 1, seed, 700).strokes[0];
+      if (st.points.size() > big_stroke.points.size()) big_stroke = std::move(st);
+    }
+    big.strokes.push_back(big_stroke);
+    const Stroke small = make_strokes(c.mesh(), c.topology(), 1, 19).strokes[0];
+    Scribbles big_small = big;
+    big_small.strokes.push_back(small);
+    erased.strokes.push_back(small);
+    const Constraints c_big = scribble_constraints(c.mesh(), c.topology(), c.locator(), big);
+    c_erased = scribble_constraints(c.mesh(), c.topology(), c.locator(), erased);
+    r.points_big = static_cast<int>(c_big.vertices.size() - c10.vertices.size());
+    c.solve(c_big);
+    c.rebase();
+    c.solve(scribble_constraints(c.mesh(), c.topology(), c.locator(), big_small));
+    t0 = now();
+    rmbig_first = c.solve(c_erased);
+    r.rmbig = now() - t0;
+    r.rmbig_approx = rmbig_first.approximate;
+    t0 = now();
+    c.rebase();
+    rmbig_exact = c.solve(c_erased);
+    r.rmbig_exact = rmbig_first.approximate ? now() - t0 + r.rmbig : r.rmbig;
+    if (rmbig_exact.approximate) std::fprintf(stderr, "%s: the exact rmbig result did not follow\n", name.c_str());
+    if (huge_row) rmbig_first = {}, rmbig_exact = {};
+  }
+  if (updates_only) return r;
   // The feature line: the field updated locally, against a global solve of the same valleys.
   t0 = now();
   c.set_feature_triangles(line_triangles);
@@ -274,6 +340,9 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   r.refactor = now() - t0;
   r.err = std::max({max_color_diff(s10, f10), max_color_diff(s11, ref.solve(c11)), max_color_diff(s10b, ref.solve(c10b)),
                     max_color_diff(cached10, f10)});
+  const Coloring f_erased = ref.solve(c_erased);
+  r.err = std::max(r.err, max_color_diff(rmbig_exact, f_erased));
+  r.rmbig_err = max_color_diff(rmbig_first, f_erased);
   const Coloring f60 = ref.solve(c60);
   r.err = std::max(r.err, max_color_diff(exact60, f60));
   r.approx_err = max_color_diff(first60, f60);
@@ -291,10 +360,14 @@ int main(int argc, char** argv) {
   const char* huge_env = std::getenv("POLYCHROME_BENCH_HUGE");
   bool huge = huge_env && *huge_env && std::strcmp(huge_env, "0") != 0;
   FillOrdering ordering = PropagationOptions{}.ordering;
+  int repeat = 5;
+  bool updates_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-faces") && i + 1 < argc) max_faces = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--huge")) huge = true;
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--updates-only")) updates_only = true;
     else if (!std::strcmp(argv[i], "--ordering") && i + 1 < argc) {
       const std::string o = argv[++i];
       if (o == "metis") ordering = FillOrdering::Metis;
@@ -305,7 +378,8 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering metis|amd|auto] [--huge]\n");
+      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering metis|amd|auto] [--huge] [--repeat N] "
+                   "[--updates-only]\n");
       return 2;
     }
   }
@@ -326,14 +400,14 @@ int main(int argc, char** argv) {
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
       {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s | %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
               "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
               "solve", "refac", "add", "undo", "rm", "cut", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
-              "csolve", "max err", "prepeak", "peak", "paper", "paper", "paper");
+              "csolve", "rmbig", "rexact", "~err", "max err", "prepeak", "peak", "paper", "paper", "paper");
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s | %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
               "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "ms", "s", "s", "(1/255)",
-              "ms", "", "s", "MiB", "s", "s", "(1/255)", "MiB", "MiB", "prep", "solve", "add");
+              "ms", "", "s", "MiB", "s", "s", "s", "s", "(1/255)", "(1/255)", "MiB", "MiB", "prep", "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
     if (k.huge && !huge) continue;
@@ -345,7 +419,7 @@ int main(int argc, char** argv) {
       close(pipefd[0]);
       Row r;
       try {
-        r = measure(k.name, (data / k.file).string(), k.subdiv, ordering);
+        r = measure(k.name, (data / k.file).string(), k.subdiv, ordering, repeat, updates_only);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "%s: %s\n", k.name.c_str(), e.what());
         _exit(1);
@@ -370,19 +444,23 @@ int main(int argc, char** argv) {
     const std::string err = r.err < 0 ? "-" : fmt::format("{:.2f}", 255 * r.err);
     const std::string approx_err = r.approx_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.approx_err);
     const std::string field_err = r.line_field_err < 0 ? "-" : fmt::format("{:.0e}", r.line_field_err);
+    const std::string rmbig_err = r.rmbig_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.rmbig_err);
     std::printf(
         "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f %6.0f | "
-        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %7s | %8.0f %8.0f | %5s %5s %5s\n",
+        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %6.3f %6.3f %6s | %7s | %8.0f %8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
         r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
         1000 * r.undo, 1000 * r.remove, 1000 * r.cut, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
-        r.line_solve, r.cache_mib, r.load, r.cached_solve, err.c_str(), r.preprocess_peak_mib, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        r.line_solve, r.cache_mib, r.load, r.cached_solve, r.rmbig, r.rmbig_exact, rmbig_err.c_str(), err.c_str(), r.preprocess_peak_mib, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     std::printf("%-16s cpu s of each stage: curvature %.1f, descriptors %.1f, distances %.1f, valleys %.1f, field %.1f, "
                 "weights %.1f, factorization %.1f\n",
                 "", r.stage_cpu[0], r.stage_cpu[1], r.stage_cpu[2], r.stage_cpu[3], r.stage_cpu[4], r.stage_cpu[5],
                 r.stage_cpu[6]);
+    std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms; rmbig: %d vertices erased, %s\n",
+                "", repeat, 1000 * r.add, 1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu, r.points_big,
+                r.rmbig_approx ? "approximate first answer" : "exact at once");
     if (r.faces > 2000000)
       std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
                   "valleys %.0f, field %.0f, weights %.0f, factorization %.0f\n",
@@ -401,9 +479,11 @@ int main(int argc, char** argv) {
       "strokes of 60 vertices (beyond an update: an approximate answer, ~err from the exact colors), exact: when its exact\n"
       "result is there (rebase, as the server's idle thread does). line: a hand-drawn feature line (field updated from\n"
       "its factorization, penalties, weights), fielderr: its field's largest difference from a global re-solve, lsolve:\n"
-      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. prepeak: the\n"
-      "peak resident set of the process when preprocessing ended, peak: that of the whole row (session, cache file, its\n"
-      "reloads and the from-scratch references). paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
+      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. rmbig: a\n"
+      "700-vertex stroke erased (after a rebase at it and one small stroke), the first answer; rexact: its exact\n"
+      "result (rebase); ~err: the first answer's distance to it. prepeak: the peak resident set of the process when\n"
+      "preprocessing ended, peak: that of the whole row (session, cache file, its reloads and the from-scratch\n"
+      "references). paper: Table 1 of Leifman & Tal 2012 (Matlab + C++, Core i5 laptop), paper\n"
       "time / ours (its online time against our solve and add).\n");
   return 0;
 }
