@@ -34,6 +34,8 @@ struct ColorizeArgs {
   double scale_to = 0;
   bool no_cache = false;
   bool no_refinement = false;
+  double shape_diameter = 0;
+  double shape_diameter_threshold = -1;
   std::string cache_dir;
   std::string weights = "global";
   std::string cut_off = "floor";
@@ -91,6 +93,8 @@ int run_colorize(const ColorizeArgs& a) {
   opt.weights.mode = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
   if (a.cut_off == "unpenalized") opt.weights.cut_off_regions = CutOffRegions::UnpenalizedFallback;
   if (a.no_refinement) opt.refinement.enabled = false;
+  if (a.shape_diameter > 0) opt.shape_diameter.strength = a.shape_diameter;
+  if (a.shape_diameter_threshold >= 0) opt.shape_diameter.threshold = a.shape_diameter_threshold;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
   CacheOptions cache;
@@ -293,6 +297,15 @@ Register reg{{"colorize",
                 sub.add_flag("--no-refinement", a->no_refinement,
                              "Face labels as propagated, without snapping them to the best nearby border inside "
                              "the fuzzy band (\"fuzzy, then cut\"; on by default)");
+                sub.add_option("--shape-diameter", a->shape_diameter,
+                               "Strength of the shape-diameter term (Shapira et al. 2008): edges across a fast "
+                               "relative change of the local diameter (limb/torso joints) conduct less color; 0 "
+                               "(default) turns it off (README, \"Quality, measured\")")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--shape-diameter-threshold", a->shape_diameter_threshold,
+                               "Shape-diameter term: differences below this many times the mean difference over "
+                               "the edges keep their full weight")
+                    ->check(CLI::NonNegativeNumber);
                 sub.add_option("--proxy", a->proxy,
                                "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "
                                "the full-resolution preprocessing would not fit in the available memory; 'off' never "

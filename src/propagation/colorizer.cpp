@@ -23,6 +23,7 @@
 
 #include "polychrome/descriptors/diffusion_distance.h"
 #include "polychrome/descriptors/edge_similarity.h"
+#include "polychrome/descriptors/shape_diameter.h"
 #include "polychrome/cache.h"
 #include "polychrome/error.h"
 #include "polychrome/geometry/cotan_laplacian.h"
@@ -120,6 +121,12 @@ struct Colorizer::Impl {
     const ConcavityOptions& cv = options.concavity;
     if (cv.strength > 0) {  // Lai et al.'s concave-crease term, multiplied into the geometric factor
       const std::vector<double> f = concavity_factors(mesh, topo, cv);
+      if (geometric.empty()) geometric.assign(f.size(), 1.0);
+      for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
+    }
+    const ShapeDiameterOptions& sd = options.shape_diameter;
+    if (sd.strength > 0) {  // Shapira et al.'s shape diameter: lower weights across fast changes of it
+      const std::vector<double> f = shape_diameter_factors(topo, shape_diameter(mesh, topo, normals, sd), sd);
       if (geometric.empty()) geometric.assign(f.size(), 1.0);
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }

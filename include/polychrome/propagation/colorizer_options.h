@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "polychrome/descriptors/shape_diameter.h"
 #include "polychrome/descriptors/spin_descriptors.h"
 #include "polychrome/field/feature_line_field.h"
 #include "polychrome/field/valleys.h"
@@ -36,6 +37,9 @@ struct ColorizerOptions {
   /// Lai et al.'s concave-crease factor multiplied into the geometric weight (concavity_weights.h);
   /// off by default (strength 0; measurements: README, "Quality, measured").
   ConcavityOptions concavity;
+  /// Shape-diameter differences (Shapira et al. 2008) multiplied into the geometric weight
+  /// (shape_diameter.h); off by default (strength 0; measurements: README, "Quality, measured").
+  ShapeDiameterOptions shape_diameter;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;
   /// Full: valleys keep their penalties only where a first solve without penalties puts a
@@ -52,7 +56,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, refinement, valley_gates, solver, prefactor, progress.
+/// penalty_power, concavity, shape_diameter, refinement, valley_gates, solver, prefactor, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").

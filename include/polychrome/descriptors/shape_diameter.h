@@ -1,0 +1,46 @@
+// polychrome — the shape diameter function (Shapira, Shamir & Cohen-Or 2008, "Consistent mesh
+// partitioning and skeletonisation using the shape diameter function") and an edge factor from
+// its changes: where a thin part joins a thick one (a limb and a torso, a handle and its head, a
+// wing and a fuselage) the local diameter changes fast across a border that often follows no
+// valley, so an edge across a large relative change of the SDF conducts less color.
+#pragma once
+
+#include <vector>
+
+#include "polychrome/mesh.h"
+#include "polychrome/topology.h"
+
+namespace polychrome {
+
+struct ShapeDiameterOptions {
+  /// factor = exp(−strength · d_e / mean d), d_e = |Δ log SDF| across edge e (smoothed); 0 turns
+  /// the term off (every factor 1, no rays cast).
+  double strength = 0.0;
+  /// factor = exp(−strength · max(0, d_e / mean d − threshold)): differences up to threshold ×
+  /// the mean (ray noise, tapering parts) keep their full weight.
+  double threshold = 0.0;
+  int rays = 16;                 ///< rays per sampled vertex, spread over a cone around −n
+  double cone_angle_deg = 60.0;  ///< the cone's half angle (Shapira et al.: a 120° cone)
+  /// At most this many vertices cast rays (a regular stride over the vertex ids); the others
+  /// take the value of the nearest sampled vertex (by edge hops) before smoothing. Keeps the
+  /// cost linear at scan sizes.
+  int max_samples = 50000;
+  /// One-ring averaging passes over log SDF (ray noise, the sampled vertices' steps).
+  int smoothing_passes = 8;
+};
+
+/// Per vertex: the SDF, the median length of the rays cast from the vertex into the shape (a
+/// cone around the inward normal −normals[v]) to the first triangle they hit other than the
+/// vertex's own, smoothed in log space. Vertices whose rays hit nothing (open meshes, inward
+/// normals) take their neighbours' values; 0 everywhere when no ray hits anything.
+/// Throws InputError when normals.size() differs from the vertex count or an option is invalid.
+std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals,
+                                   const ShapeDiameterOptions& options);
+
+/// #E factors in (0, 1]: exp(−strength · max(0, d_e / mean d − threshold)), d_e = |log sdf_i −
+/// log sdf_j|, the mean over all edges (all 1 when
+/// strength is 0, every difference is 0, or the SDF is 0 somewhere on an edge).
+std::vector<double> shape_diameter_factors(const Topology& topo, const std::vector<double>& sdf,
+                                           const ShapeDiameterOptions& options);
+
+}  // namespace polychrome
