@@ -34,8 +34,10 @@ struct ColorizeArgs {
   double scale_to = 0;
   bool no_cache = false;
   bool no_refinement = false;
-  double shape_diameter = 0;
+  double shape_diameter = -1;
   double shape_diameter_threshold = -1;
+  double minima_rule = 0;
+  int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
   std::string cut_off = "floor";
@@ -93,8 +95,10 @@ int run_colorize(const ColorizeArgs& a) {
   opt.weights.mode = a.weights == "literal" ? WeightMode::Literal : WeightMode::Global;
   if (a.cut_off == "unpenalized") opt.weights.cut_off_regions = CutOffRegions::UnpenalizedFallback;
   if (a.no_refinement) opt.refinement.enabled = false;
-  if (a.shape_diameter > 0) opt.shape_diameter.strength = a.shape_diameter;
+  if (a.shape_diameter >= 0) opt.shape_diameter.strength = a.shape_diameter;
   if (a.shape_diameter_threshold >= 0) opt.shape_diameter.threshold = a.shape_diameter_threshold;
+  if (a.minima_rule > 0) opt.minima.strength = a.minima_rule;
+  if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
   CacheOptions cache;
@@ -299,12 +303,20 @@ Register reg{{"colorize",
                              "the fuzzy band (\"fuzzy, then cut\"; on by default)");
                 sub.add_option("--shape-diameter", a->shape_diameter,
                                "Strength of the shape-diameter term (Shapira et al. 2008): edges across a fast "
-                               "relative change of the local diameter (limb/torso joints) conduct less color; 0 "
-                               "(default) turns it off (README, \"Quality, measured\")")
+                               "relative change of the local diameter (limb/torso joints) conduct less color; "
+                               "default 1 (measured best), 0 turns it off (README, \"Quality, measured\")")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--shape-diameter-threshold", a->shape_diameter_threshold,
                                "Shape-diameter term: differences below this many times the mean difference over "
                                "the edges keep their full weight")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--shape-diameter-samples", a->shape_diameter_samples,
+                               "Shape-diameter term: at most this many vertices cast rays, the others are "
+                               "interpolated")
+                    ->check(CLI::PositiveNumber);
+                sub.add_option("--minima-rule", a->minima_rule,
+                               "Strength of the minima-rule term (Hoffman & Richards): edges at negative minima of "
+                               "the smaller principal curvature conduct less color; 0 (default) turns it off")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--proxy", a->proxy,
                                "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "

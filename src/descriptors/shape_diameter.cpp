@@ -6,11 +6,6 @@
 #include <string>
 
 #include <Eigen/Geometry>
-
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -22,11 +17,130 @@ namespace {
 
 constexpr const char* kWhere = "descriptors/shape_diameter";
 constexpr double kGoldenAngle = 2.399963229728653;  // π (3 − √5): an even spiral over the cone
+constexpr int kLeafSize = 4;
+/// Extra smoothing passes for a sampled SDF stop here (the cost stays linear in the mesh size).
+constexpr int kMaxExtraPasses = 40;
 
-using K = CGAL::Simple_cartesian<double>;
-using TriangleIter = std::vector<K::Triangle_3>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<K, TriangleIter>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+/// A bounding volume hierarchy over the triangles for first-hit ray queries (median splits of
+/// the centroids along the longest axis; Möller–Trumbore ray-triangle tests).
+class RayTree {
+ public:
+  explicit RayTree(const Mesh& mesh) {
+    const int nt = mesh.num_triangles();
+    order_.resize(nt);
+    std::vector<Vec3> centroid(nt);
+    for (int t = 0; t < nt; ++t) {
+      order_[t] = t;
+      const Tri& x = mesh.triangles[t];
+      centroid[t] = (mesh.positions[x[0]] + mesh.positions[x[1]] + mesh.positions[x[2]]) / 3.0;
+    }
+    v0_.resize(nt), e1_.resize(nt), e2_.resize(nt);
+    for (int t = 0; t < nt; ++t) {
+      const Tri& x = mesh.triangles[t];
+      v0_[t] = mesh.positions[x[0]];
+      e1_[t] = mesh.positions[x[1]] - mesh.positions[x[0]];
+      e2_[t] = mesh.positions[x[2]] - mesh.positions[x[0]];
+    }
+    if (nt == 0) return;
+    nodes_.reserve(2 * (nt / kLeafSize + 1));
+    nodes_.emplace_back();
+    build(0, 0, nt, centroid);
+  }
+
+  /// The distance to the first triangle hit along origin + t·dir (t > 0, dir unit) that skip(t)
+  /// does not reject; a negative value when none is hit.
+  template <class Skip>
+  double first_hit(const Vec3& origin, const Vec3& dir, const Skip& skip) const {
+    if (nodes_.empty()) return -1;
+    const Vec3 inv(1.0 / dir.x(), 1.0 / dir.y(), 1.0 / dir.z());
+    double best = INFINITY;
+    int stack[64], top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& n = nodes_[stack[--top]];
+      if (!(box_entry(n, origin, inv) < best)) continue;
+      if (n.count > 0) {
+        for (int k = n.first; k < n.first + n.count; ++k) {
+          const int t = order_[k];
+          const double h = hit(t, origin, dir);
+          if (h > 0 && h < best && !skip(t)) best = h;
+        }
+        continue;
+      }
+      const double a = box_entry(nodes_[n.first], origin, inv), b = box_entry(nodes_[n.first + 1], origin, inv);
+      if (top + 2 > 64) continue;  // deeper than any median-split tree of 2^60 triangles
+      if (a < b) stack[top++] = n.first + 1, stack[top++] = n.first;  // the nearer child first
+      else stack[top++] = n.first, stack[top++] = n.first + 1;
+    }
+    return std::isfinite(best) ? best : -1;
+  }
+
+ private:
+  struct Node {
+    Vec3 lo, hi;
+    int first = 0;  ///< leaf: the first entry of order_; inner: the left child (right = first + 1)
+    int count = 0;  ///< leaf: the number of triangles; inner: 0
+  };
+
+  void build(int node, int begin, int end, const std::vector<Vec3>& centroid) {
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY), clo = lo, chi = hi;
+    for (int k = begin; k < end; ++k) {
+      const int t = order_[k];
+      for (const Vec3& p : {v0_[t], Vec3(v0_[t] + e1_[t]), Vec3(v0_[t] + e2_[t])}) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      clo = clo.cwiseMin(centroid[t]), chi = chi.cwiseMax(centroid[t]);
+    }
+    nodes_[node].lo = lo, nodes_[node].hi = hi;
+    int axis;
+    const double extent = (chi - clo).maxCoeff(&axis);
+    if (end - begin <= kLeafSize || !(extent > 0)) {
+      nodes_[node].first = begin, nodes_[node].count = end - begin;
+      return;
+    }
+    const int mid = begin + (end - begin) / 2;
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](int a, int b) { return centroid[a][axis] < centroid[b][axis]; });
+    const int left = static_cast<int>(nodes_.size());
+    nodes_.emplace_back(), nodes_.emplace_back();
+    nodes_[node].first = left, nodes_[node].count = 0;
+    build(left, begin, mid, centroid);
+    build(left + 1, mid, end, centroid);
+  }
+
+  /// Where the ray enters the node's box (0 when it starts inside), INFINITY when it misses it.
+  static double box_entry(const Node& n, const Vec3& o, const Vec3& inv) {
+    double t0 = 0, t1 = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      double a = (n.lo[i] - o[i]) * inv[i], b = (n.hi[i] - o[i]) * inv[i];
+      if (a > b) std::swap(a, b);
+      if (std::isnan(a) || std::isnan(b)) {  // a direction component of 0 with the origin on a face
+        if (o[i] < n.lo[i] || o[i] > n.hi[i]) return INFINITY;
+        continue;
+      }
+      t0 = std::max(t0, a), t1 = std::min(t1, b);
+      if (t0 > t1) return INFINITY;
+    }
+    return t0;
+  }
+
+  /// Möller–Trumbore: the ray parameter of the hit with triangle t, or −1.
+  double hit(int t, const Vec3& o, const Vec3& d) const {
+    const Vec3 p = d.cross(e2_[t]);
+    const double det = e1_[t].dot(p);
+    if (det == 0 || !std::isfinite(det)) return -1;
+    const double inv = 1.0 / det;
+    const Vec3 s = o - v0_[t];
+    const double u = s.dot(p) * inv;
+    if (u < 0 || u > 1) return -1;
+    const Vec3 q = s.cross(e1_[t]);
+    const double v = d.dot(q) * inv;
+    if (v < 0 || u + v > 1) return -1;
+    return e2_[t].dot(q) * inv;
+  }
+
+  std::vector<Node> nodes_;
+  std::vector<int> order_;
+  std::vector<Vec3> v0_, e1_, e2_;
+};
 
 void check(const Mesh& mesh, const std::vector<Vec3>& normals, const ShapeDiameterOptions& o) {
   if (normals.size() != mesh.positions.size())
@@ -57,22 +171,8 @@ std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const
   const int nv = mesh.num_vertices();
   std::vector<double> sdf(nv, 0.0);
   if (nv == 0) return sdf;
-  // The tree over the non-degenerate triangles; ids maps a tree triangle to the mesh's.
-  std::vector<K::Triangle_3> tris;
-  std::vector<int> ids;
-  tris.reserve(mesh.triangles.size());
-  ids.reserve(mesh.triangles.size());
-  auto point = [&](int v) { const Vec3& p = mesh.positions[v]; return K::Point_3(p.x(), p.y(), p.z()); };
-  for (int t = 0; t < mesh.num_triangles(); ++t) {
-    const Tri& x = mesh.triangles[t];
-    K::Triangle_3 tri(point(x[0]), point(x[1]), point(x[2]));
-    if (tri.is_degenerate()) continue;
-    tris.push_back(tri);
-    ids.push_back(t);
-  }
-  if (tris.empty()) return sdf;
-  Tree tree(tris.cbegin(), tris.cend());
-  tree.build();
+  if (mesh.triangles.empty()) return sdf;
+  const RayTree tree(mesh);
 
   const int stride = (nv + options.max_samples - 1) / options.max_samples;
   const std::vector<Vec3> cone = cone_directions(options.rays, options.cone_angle_deg * M_PI / 180.0);
@@ -86,19 +186,11 @@ std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const
       const Vec3 u = axis.unitOrthogonal(), w = axis.cross(u);
       const int* own_begin = topo.vertex_triangles.data() + topo.vertex_triangle_offset[v];
       const int* own_end = topo.vertex_triangles.data() + topo.vertex_triangle_offset[v + 1];
-      auto skip = [&](TriangleIter it) {
-        const int t = ids[static_cast<size_t>(it - tris.cbegin())];
-        return std::find(own_begin, own_end, t) != own_end;
-      };
-      const K::Point_3 origin = point(v);
+      auto skip = [&](int t) { return std::find(own_begin, own_end, t) != own_end; };
+      const Vec3& origin = mesh.positions[v];
       hits.clear();
       for (const Vec3& c : cone) {
-        const Vec3 d = c.x() * u + c.y() * w + c.z() * axis;
-        const auto hit = tree.first_intersection(K::Ray_3(origin, K::Vector_3(d.x(), d.y(), d.z())), skip);
-        if (!hit) continue;
-        const K::Point_3* p = boost::get<K::Point_3>(&hit->first);
-        if (!p) continue;  // a ray along a triangle's plane
-        const double t = std::sqrt(CGAL::squared_distance(origin, *p));
+        const double t = tree.first_hit(origin, (c.x() * u + c.y() * w + c.z() * axis).normalized(), skip);
         if (t > 0) hits.push_back(t);
       }
       if (hits.empty()) continue;
@@ -127,7 +219,10 @@ std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const
   // Smoothing in log space (Jacobi passes of the one-ring mean, the vertex counted once).
   std::vector<double> L(nv, 0.0), next(nv);
   for (int v = 0; v < nv; ++v) L[v] = valid[v] && sdf[v] > 0 ? std::log(sdf[v]) : 0.0;
-  for (int pass = 0; pass < options.smoothing_passes; ++pass) {
+  // A sampled vertex's value covers about `stride` vertices around it: diffusion over as many more
+  // passes smooths the steps between those patches.
+  const int passes = options.smoothing_passes + (stride > 1 ? std::min(2 * stride, kMaxExtraPasses) : 0);
+  for (int pass = 0; pass < passes; ++pass) {
     tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
       for (int v = r.begin(); v < r.end(); ++v) {
         if (!valid[v]) {

@@ -34,6 +34,7 @@
 #include "polychrome/field/penalties.h"
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_refinement.h"
+#include "polychrome/propagation/minima_rule.h"
 #include "polychrome/propagation/valley_gates.h"
 
 namespace polychrome {
@@ -127,6 +128,11 @@ struct Colorizer::Impl {
     const ShapeDiameterOptions& sd = options.shape_diameter;
     if (sd.strength > 0) {  // Shapira et al.'s shape diameter: lower weights across fast changes of it
       const std::vector<double> f = shape_diameter_factors(topo, shape_diameter(mesh, topo, normals, sd), sd);
+      if (geometric.empty()) geometric.assign(f.size(), 1.0);
+      for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
+    }
+    if (options.minima.strength > 0) {  // the minima rule: weaker edges at negative minima of k_min
+      const std::vector<double> f = minima_factors(mesh, topo, curvature, options.minima);
       if (geometric.empty()) geometric.assign(f.size(), 1.0);
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }

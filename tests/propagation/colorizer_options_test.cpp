@@ -63,6 +63,9 @@ const std::vector<Change> kApplied = {
     {"prefactor", [](ColorizerOptions& o) { o.prefactor = false; }},
     {"valley_gates.enabled", [](ColorizerOptions& o) { o.valley_gates.enabled = !o.valley_gates.enabled; }},
     {"valley_gates.radius", [](ColorizerOptions& o) { o.valley_gates.radius = 0.3; }},
+    {"shape_diameter.strength", [](ColorizerOptions& o) { o.shape_diameter.strength = 0.5; }},
+    {"shape_diameter.threshold", [](ColorizerOptions& o) { o.shape_diameter.threshold = 0.5; }},
+    {"minima.strength", [](ColorizerOptions& o) { o.minima.strength = 0.5; }},
 };
 
 }  // namespace

@@ -14,8 +14,9 @@ namespace polychrome {
 
 struct ShapeDiameterOptions {
   /// factor = exp(−strength · d_e / mean d), d_e = |Δ log SDF| across edge e (smoothed); 0 turns
-  /// the term off (every factor 1, no rays cast).
-  double strength = 0.0;
+  /// the term off (every factor 1, no rays cast). 1 measured best on the PSB dev and sweep sets
+  /// (README, "Quality, measured"; it enters the geometric factor, which is squared).
+  double strength = 1.0;
   /// factor = exp(−strength · max(0, d_e / mean d − threshold)): differences up to threshold ×
   /// the mean (ray noise, tapering parts) keep their full weight.
   double threshold = 0.0;
@@ -23,9 +24,10 @@ struct ShapeDiameterOptions {
   double cone_angle_deg = 60.0;  ///< the cone's half angle (Shapira et al.: a 120° cone)
   /// At most this many vertices cast rays (a regular stride over the vertex ids); the others
   /// take the value of the nearest sampled vertex (by edge hops) before smoothing. Keeps the
-  /// cost linear at scan sizes.
-  int max_samples = 50000;
-  /// One-ring averaging passes over log SDF (ray noise, the sampled vertices' steps).
+  /// cost within 15% of the preprocessing at 400K faces (README, "Quality, measured").
+  int max_samples = 6000;
+  /// One-ring averaging passes over log SDF (ray noise), plus min(2 × the sampling stride, 40)
+  /// when only a sample of the vertices casts rays (the steps between their patches).
   int smoothing_passes = 8;
 };
 

@@ -12,6 +12,7 @@
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_propagation.h"
 #include "polychrome/propagation/label_refinement.h"
+#include "polychrome/propagation/minima_rule.h"
 #include "polychrome/propagation/valley_gates.h"
 #include "polychrome/propagation/weights.h"
 
@@ -38,8 +39,11 @@ struct ColorizerOptions {
   /// off by default (strength 0; measurements: README, "Quality, measured").
   ConcavityOptions concavity;
   /// Shape-diameter differences (Shapira et al. 2008) multiplied into the geometric weight
-  /// (shape_diameter.h); off by default (strength 0; measurements: README, "Quality, measured").
+  /// (shape_diameter.h); on by default (strength 1; measurements: README, "Quality, measured").
   ShapeDiameterOptions shape_diameter;
+  /// The minima rule (Hoffman & Richards): lower weights at negative minima of the smaller
+  /// principal curvature (minima_rule.h); off by default (measurements: README, "Quality, measured").
+  MinimaOptions minima;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;
   /// Full: valleys keep their penalties only where a first solve without penalties puts a
@@ -56,7 +60,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, shape_diameter, refinement, valley_gates, solver, prefactor, progress.
+/// penalty_power, concavity, shape_diameter, minima, refinement, valley_gates, solver, prefactor, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").

@@ -1,0 +1,57 @@
+// polychrome — the minima rule's edge factors (see minima_rule.h).
+#include "polychrome/propagation/minima_rule.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "polychrome/error.h"
+
+namespace polychrome {
+
+std::vector<double> negative_minima(const Mesh& mesh, const Topology& topo, const Curvature& c) {
+  const int nv = mesh.num_vertices();
+  if (c.k1.size() != size_t(nv) || c.k2.size() != size_t(nv) || c.d1.size() != size_t(nv) || c.d2.size() != size_t(nv))
+    throw InputError("propagation/minima_rule", "curvature", "not one value per vertex");
+  auto kmin = [&](int v) { return std::min(c.k1[v], c.k2[v]); };
+  std::vector<double> m(nv, 0.0);
+  for (int v = 0; v < nv; ++v) {
+    const double k = kmin(v);
+    if (!(k < 0)) continue;
+    const Vec3& dir = c.k1[v] <= c.k2[v] ? c.d1[v] : c.d2[v];
+    // The neighbours most nearly along +dir and −dir.
+    int plus = -1, minus = -1;
+    double best_plus = 0, best_minus = 0;
+    for (int r = topo.ring_offset[v]; r < topo.ring_offset[v + 1]; ++r) {
+      const int u = topo.ring_vertex[r];
+      const Vec3 e = mesh.positions[u] - mesh.positions[v];
+      const double len = e.norm();
+      if (!(len > 0)) continue;
+      const double cosine = e.dot(dir) / len;
+      if (cosine > best_plus) best_plus = cosine, plus = u;
+      if (-cosine > best_minus) best_minus = -cosine, minus = u;
+    }
+    if ((plus < 0 || k <= kmin(plus)) && (minus < 0 || k <= kmin(minus)) && (plus >= 0 || minus >= 0)) m[v] = -k;
+  }
+  return m;
+}
+
+std::vector<double> minima_factors(const Mesh& mesh, const Topology& topo, const Curvature& curvature,
+                                   const MinimaOptions& options) {
+  if (!(options.strength >= 0 && std::isfinite(options.strength)))
+    throw InputError("propagation/minima_rule", "options.strength", "must be >= 0 and finite");
+  std::vector<double> f(topo.edges.size(), 1.0);
+  if (options.strength == 0) return f;
+  const std::vector<double> m = negative_minima(mesh, topo, curvature);
+  double mean = 0;
+  int n = 0;
+  for (double x : m)
+    if (x > 0) mean += x, ++n;
+  if (n == 0) return f;
+  mean /= n;
+  for (size_t e = 0; e < f.size(); ++e)
+    f[e] = std::exp(-options.strength * (m[topo.edges[e][0]] + m[topo.edges[e][1]]) / (2 * mean));
+  return f;
+}
+
+}  // namespace polychrome
