@@ -146,6 +146,7 @@ std::vector<int> dot_strokes_on_a_sphere(const Mesh& m, double reach) {
   ColorizerOptions o;
   o.refinement.enabled = true;
   o.refinement.reach = reach;
+  o.shape_diameter.strength = 0;  // the sphere's SDF is constant: its factor would be ray noise alone
   Colorizer c(m, o);
   int far = 0;
   for (int v = 0; v < m.num_vertices(); ++v)

@@ -114,6 +114,7 @@ TEST(ValleyGates, AValleyInsideOneStrokesRegionLetsItsColorThroughOneBetweenStro
   // crosses it, and the groove between the strokes still stops red.
   const Mesh m = groove_plate();
   ColorizerOptions eq8, gated, basic;
+  for (ColorizerOptions* o : {&eq8, &gated, &basic}) o->shape_diameter.strength = 0;  // a plate: valleys only
   gated.valley_gates.enabled = true;
   basic.method = Method::Basic;
   Colorizer plain(m, eq8), gates(m, gated), first(m, basic);
