@@ -16,7 +16,7 @@ struct ShapeDiameterOptions {
   /// factor = exp(−strength · d_e / mean d), d_e = |Δ log SDF| across edge e (smoothed); 0 turns
   /// the term off (every factor 1, no rays cast). 1 measured best on the PSB dev and sweep sets
   /// (README, "Quality, measured"; it enters the geometric factor, which is squared).
-  double strength = 1.0;
+  double strength = 0.0;
   /// factor = exp(−strength · max(0, d_e / mean d − threshold)): differences up to threshold ×
   /// the mean (ray noise, tapering parts) keep their full weight.
   double threshold = 0.0;
