@@ -36,7 +36,7 @@ struct ColorizeArgs {
   bool no_refinement = false;
   double shape_diameter = -1;
   double shape_diameter_threshold = -1;
-  double minima_rule = 0;
+  double minima_rule = -1;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -97,7 +97,7 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.no_refinement) opt.refinement.enabled = false;
   if (a.shape_diameter >= 0) opt.shape_diameter.strength = a.shape_diameter;
   if (a.shape_diameter_threshold >= 0) opt.shape_diameter.threshold = a.shape_diameter_threshold;
-  if (a.minima_rule > 0) opt.minima.strength = a.minima_rule;
+  if (a.minima_rule >= 0) opt.minima.strength = a.minima_rule;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -316,7 +316,8 @@ Register reg{{"colorize",
                     ->check(CLI::PositiveNumber);
                 sub.add_option("--minima-rule", a->minima_rule,
                                "Strength of the minima-rule term (Hoffman & Richards): edges at negative minima of "
-                               "the smaller principal curvature conduct less color; 0 (default) turns it off")
+                               "the smaller principal curvature conduct less color; 1 (default) measured best (README, "
+                               "\"Quality, measured\"); 0 turns it off")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--proxy", a->proxy,
                                "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "

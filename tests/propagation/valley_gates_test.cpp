@@ -114,7 +114,9 @@ TEST(ValleyGates, AValleyInsideOneStrokesRegionLetsItsColorThroughOneBetweenStro
   // crosses it, and the groove between the strokes still stops red.
   const Mesh m = groove_plate();
   ColorizerOptions eq8, gated, basic;
-  for (ColorizerOptions* o : {&eq8, &gated, &basic}) o->shape_diameter.strength = 0;  // a plate: valleys only
+  // A plate: valleys only. The minima rule would lower the weights across both grooves whether
+  // or not a gate relaxes the valley penalty there; this test is about the gates.
+  for (ColorizerOptions* o : {&eq8, &gated, &basic}) o->shape_diameter.strength = 0, o->minima.strength = 0;
   gated.valley_gates.enabled = true;
   basic.method = Method::Basic;
   Colorizer plain(m, eq8), gates(m, gated), first(m, basic);

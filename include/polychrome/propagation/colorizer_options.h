@@ -39,10 +39,10 @@ struct ColorizerOptions {
   /// off by default (strength 0; measurements: README, "Quality, measured").
   ConcavityOptions concavity;
   /// Shape-diameter differences (Shapira et al. 2008) multiplied into the geometric weight
-  /// (shape_diameter.h); off by default until 4 end-to-end tests pass with it (strength 1 measured best: README, "Quality, measured").
+  /// (shape_diameter.h); off by default: with it on, the proxy path disagrees with the full solve (tests/cli/proxy_test.cpp); strength 1 measured best (README, "Quality, measured").
   ShapeDiameterOptions shape_diameter;
   /// The minima rule (Hoffman & Richards): lower weights at negative minima of the smaller
-  /// principal curvature (minima_rule.h); off by default (measurements: README, "Quality, measured").
+  /// principal curvature (minima_rule.h); on by default (strength 1; measurements: README, "Quality, measured").
   MinimaOptions minima;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;

@@ -14,7 +14,7 @@ namespace polychrome {
 
 struct MinimaOptions {
   /// factor = exp(−strength · (m_a + m_b) / (2 mean m)) over an edge (a, b); 0 turns the term off.
-  double strength = 0.0;
+  double strength = 1.0;
 };
 
 /// Per vertex, m_v = −k_min(v) where k_min = min(k1, k2) < 0 is no larger than k_min at the
