@@ -237,22 +237,30 @@ void cache_store(const std::string& path, uint64_t key, const std::function<void
   }
 }
 
+/// Opens a cache file and checks its header against `key` and its size: nullptr when it can be
+/// read (`in` positioned at the payload), else why not.
+static const char* open_entry(const std::string& path, uint64_t key, std::ifstream& in, Header& h) {
+  in.open(path, std::ios::binary);
+  if (!in) return "absent";
+  if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) return "truncated header";
+  if (std::memcmp(h.magic, kMagic, 8) != 0) return "not a polychrome cache file";
+  if (h.format != kFormat) return "another cache format version";
+  if (h.key != key) return "stale: made for another mesh or other options";
+  std::error_code ec;
+  const auto file_size = fs::file_size(path, ec);
+  if (ec || file_size != sizeof h + h.size) return "truncated or oversized payload";
+  return nullptr;
+}
+
 bool cache_load(const std::string& path, uint64_t key, const std::function<void(std::istream&)>& read,
                 std::string* why) {
   auto fail = [&](const char* reason) {
     if (why) *why = reason;
     return false;
   };
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("absent");
+  std::ifstream in;
   Header h{};
-  if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) return fail("truncated header");
-  if (std::memcmp(h.magic, kMagic, 8) != 0) return fail("not a polychrome cache file");
-  if (h.format != kFormat) return fail("another cache format version");
-  if (h.key != key) return fail("stale: made for another mesh or other options");
-  std::error_code ec;
-  const auto file_size = fs::file_size(path, ec);
-  if (ec || file_size != sizeof h + h.size) return fail("truncated or oversized payload");
+  if (const char* reason = open_entry(path, key, in, h)) return fail(reason);
   HashingReader reader(in, h.size);
   {
     std::istream payload(&reader);
@@ -269,16 +277,9 @@ std::optional<std::string> cache_load(const std::string& path, uint64_t key, std
     if (why) *why = reason;
     return std::nullopt;
   };
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("absent");
+  std::ifstream in;
   Header h{};
-  if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) return fail("truncated header");
-  if (std::memcmp(h.magic, kMagic, 8) != 0) return fail("not a polychrome cache file");
-  if (h.format != kFormat) return fail("another cache format version");
-  if (h.key != key) return fail("stale: made for another mesh or other options");
-  std::error_code ec;
-  const auto file_size = fs::file_size(path, ec);
-  if (ec || file_size != sizeof h + h.size) return fail("truncated or oversized payload");
+  if (const char* reason = open_entry(path, key, in, h)) return fail(reason);
   std::string blob(h.size, '\0');
   if (!in.read(blob.data(), static_cast<std::streamsize>(h.size))) return fail("truncated payload");
   if (hash_bytes(blob.data(), blob.size()) != h.checksum) return fail("checksum mismatch (corrupt)");
