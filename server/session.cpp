@@ -275,6 +275,17 @@ struct Session::Impl {
 
   const Scribbles& current() const { return scribbles; }
 
+  /// The input's own colors, no labels: what the session shows without strokes (lock held).
+  void show_no_strokes(const Mesh& mesh) {
+    colors = default_colors(mesh);
+    vertex_labels.assign(mesh.num_vertices(), -1);
+    face_labels.clear();
+    label_colors.clear();
+    constrained_vertices = labels = 0;
+    uncolored_vertices = mesh.num_vertices();
+    solve_seconds = 0;
+  }
+
   /// Propagates `s` (lock held, colorizer present). On success the colors and counts are
   /// replaced; when anything throws the colorizer gets its previous feature lines back and
   /// the session is unchanged.
@@ -290,14 +301,8 @@ struct Session::Impl {
         feature_triangles = ft;
       }
       if (s.strokes.empty()) {
-        colors = default_colors(mesh);
-        vertex_labels.assign(mesh.num_vertices(), -1);
-        face_labels.clear();
+        show_no_strokes(mesh);
         ++solve_generation;
-        label_colors.clear();
-        constrained_vertices = labels = 0;
-        uncolored_vertices = mesh.num_vertices();
-        solve_seconds = 0;
       } else {
         Constraints k = scribble_constraints(c.mesh(), c.topology(), c.locator(), s);
         Coloring out = c.solve(k);
@@ -344,15 +349,9 @@ struct Session::Impl {
     try {
       if (s.strokes.empty()) {
         pc.set_feature_lines(s);
-        colors = default_colors(mesh);
-        vertex_labels.assign(mesh.num_vertices(), -1);
+        show_no_strokes(mesh);
         vertex_labels_pending = false;
-        face_labels.clear();
         face_labels_pending = false;
-        label_colors.clear();
-        constrained_vertices = labels = 0;
-        uncolored_vertices = mesh.num_vertices();
-        solve_seconds = 0;
         full_resolution = true;
         refine_wanted = false;
       } else {
