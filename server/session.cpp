@@ -205,6 +205,7 @@ struct Session::Impl {
   // the requests for the same solve.
   RefinementOptions refinement;
   std::function<void(long)> before_cut;  // SessionOptions::before_face_label_cut
+  std::function<void()> before_band;     // SessionOptions::before_band
   using Labels = std::shared_ptr<const std::vector<int>>;
   Labels refined;
   long refined_generation = -1;
@@ -402,6 +403,7 @@ struct Session::Impl {
     BandStats stats;
     bool ok = true;
     try {
+      if (before_band) before_band();
       out = proxied->refine(input, &stats, &lp);
     } catch (const std::exception& e) {
       std::cerr << "polychrome serve: the full-resolution band failed: " << e.what() << "\n";
@@ -480,6 +482,7 @@ Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
   validate_scribbles(initial, mesh_, "initial scribbles");
   impl_->method = options_.colorizer.method;
   impl_->before_cut = options_.before_face_label_cut;
+  impl_->before_band = options_.before_band;
   impl_->history.push_back(HistoryState::share(initial, nullptr));
   impl_->scribbles = std::move(initial);
   impl_->colors = default_colors(mesh_);

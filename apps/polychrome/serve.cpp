@@ -2,8 +2,10 @@
 // Built only with the HTTP server (POLYCHROME_SERVER, cpp-httplib).
 #ifdef POLYCHROME_HAVE_SERVER
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -89,6 +91,12 @@ int run_serve(const ServeArgs& a) {
   so.colorizer.method = a.basic ? Method::Basic : Method::Full;
   so.colorizer.progress = stderr_progress(common().quiet);
   so.proxy_faces = proxy_faces;
+  // For the browser tests only: hold each full-resolution band this long, so that the page's
+  // preview can be checked on a mesh whose band would otherwise be there within 0.2 s.
+  if (const char* hold = std::getenv("POLYCHROME_TEST_HOLD_BAND_MS"); hold && *hold) {
+    const int ms = std::atoi(hold);
+    so.before_band = [ms] { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); };
+  }
 
   server::Session session(std::move(mesh), std::move(initial), so);
   server::HttpOptions ho;

@@ -41,8 +41,9 @@ export function icosphereOff(levels, { radius = () => 1, scale = [1, 1, 1] } = {
 }
 
 /// Starts `polychrome serve MESH --port 0 ...extra`; resolves with {proc, url} once the URL is printed.
-export async function startServer(meshPath, extra = []) {
-  const proc = spawn(binary, ['serve', meshPath, '--port', '0', '--quiet', ...extra], { stdio: ['ignore', 'pipe', 'pipe'] });
+export async function startServer(meshPath, extra = [], env = {}) {
+  const proc = spawn(binary, ['serve', meshPath, '--port', '0', '--quiet', ...extra],
+    { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, ...env } });
   let stderr = '';
   proc.stderr.on('data', (d) => { stderr += d; });
   const first = await new Promise((res, rej) => {

@@ -22,7 +22,10 @@ writeFileSync(meshPath, sphere.text);
 let server, url, context, page;
 
 before(async () => {
-  ({ proc: server, url } = await startServer(meshPath, ['--session-dir', join(work, 'session'), '--proxy', String(PROXY)]));
+  // The band of this small mesh is there within 0.2 s, before the page has shown the preview;
+  // the server holds each band 3 s (a test hook) so that the preview can be checked.
+  ({ proc: server, url } = await startServer(meshPath, ['--session-dir', join(work, 'session'), '--proxy', String(PROXY)],
+    { POLYCHROME_TEST_HOLD_BAND_MS: '3000' }));
   context = await launchBrowser(join(work, 'profile'));
   page = context.pages()[0] || await context.newPage();
   page.on('pageerror', (e) => console.error('page error:', e.message));
@@ -84,23 +87,19 @@ test('a stroke shows the proxy preview, then the full-resolution colors; both wh
   const visitedBlue = await dragPath(page, [[cx - w, cy + 70], [cx + w, cy + 70]]);
   const s = await settled(page);
   assert.equal(s.error, null);
-  const shown = await page.evaluate(() => ({ resolution: document.body.dataset.resolution,
+  const shown = await page.evaluate(() => ({ resolution: document.body.dataset.resolution, version: Number(document.body.dataset.version),
     status: document.getElementById('status-text').textContent,
     colorsVersion: window.polychrome.colorsVersion, colors: Array.from(window.polychrome.colorBytes) }));
   const saved = await (await fetch(new URL('/api/scribbles', url))).json();
   assert.deepEqual([...new Set(saved.strokes.map((x) => x.color))], [red, blue]);
 
-  // The preview (unless the band was published before the page read its colors).
-  const seenPreview = await page.evaluate(() => window.seenResolutions.includes('preview'));
-  assert.ok(seenPreview, `the status showed the preview (seen: ${await page.evaluate(() => window.seenResolutions.join(','))})`);
-  if (shown.resolution === 'preview') {
-    assert.match(shown.status, /preview \(proxy\)/);
-    assert.ok(maxDifference(shown.colors, cliColors(saved, ['--no-band'])) <= 1, 'the preview is the proxy result, transferred');
-    checkLanded(mesh, ray, visitedRed, shown.colors, red, 'preview, red');
-    checkLanded(mesh, ray, visitedBlue, shown.colors, blue, 'preview, blue');
-  } else {
-    t.diagnostic('the full-resolution version was there before the page read the preview colors');
-  }
+  // The preview: the status says so, and the colors are the proxy's answer, transferred.
+  assert.equal(shown.resolution, 'preview', `the page shows the preview (seen: ${await page.evaluate(() => window.seenResolutions.join(','))})`);
+  assert.match(shown.status, /preview \(proxy\)/);
+  assert.equal(shown.colorsVersion, shown.version, 'the status line describes the colors shown');
+  assert.ok(maxDifference(shown.colors, cliColors(saved, ['--no-band'])) <= 1, 'the preview is the proxy result, transferred');
+  checkLanded(mesh, ray, visitedRed, shown.colors, red, 'preview, red');
+  checkLanded(mesh, ray, visitedBlue, shown.colors, blue, 'preview, blue');
 
   // The full-resolution version, picked up by the page's polling.
   await page.waitForFunction(() => document.body.dataset.resolution === 'full' &&
@@ -108,11 +107,34 @@ test('a stroke shows the proxy preview, then the full-resolution colors; both wh
   const full = await page.evaluate(() => ({ status: document.getElementById('status-text').textContent,
     colorsVersion: window.polychrome.colorsVersion, colors: Array.from(window.polychrome.colorBytes) }));
   assert.match(full.status, /full resolution/);
-  assert.ok(full.colorsVersion > shown.colorsVersion || shown.resolution === 'full');
+  assert.ok(full.colorsVersion > shown.colorsVersion);
   const cli = cliColors(saved, []);
   assert.ok(maxDifference(full.colors, cli) <= 1, 'the page shows colorize --proxy\'s colors');
-  if (shown.resolution === 'preview') assert.ok(maxDifference(full.colors, shown.colors) > 1, 'the band changed the preview');
-  t.diagnostic(`shown after the change: ${shown.resolution}; full vs preview: ${maxDifference(full.colors, shown.colors)}/255`);
+  assert.ok(maxDifference(full.colors, shown.colors) > 1, 'the band changed the preview');
+  t.diagnostic(`full vs preview: ${maxDifference(full.colors, shown.colors)}/255`);
   checkLanded(mesh, ray, visitedRed, full.colors, red, 'full, red');
   checkLanded(mesh, ray, visitedBlue, full.colors, blue, 'full, blue');
+});
+
+test('when the band is there before the page has read the preview, the status line says full resolution', async () => {
+  // No hold: the band of this mesh follows the preview within about 0.2 s, while the page is
+  // still fetching the preview's colors. The page must then describe the colors it shows.
+  const { proc, url: url2 } = await startServer(meshPath, ['--session-dir', join(work, 'session2'), '--proxy', String(PROXY)]);
+  const ctx = await launchBrowser(join(work, 'profile2'));
+  try {
+    const p = ctx.pages()[0] || await ctx.newPage();
+    await openApp(p, url2);
+    const cam = await pageCamera(p);
+    for (const dy of [-70, 70]) {
+      await dragPath(p, [[cam.width / 2 - 60, cam.height / 2 + dy], [cam.width / 2 + 60, cam.height / 2 + dy]]);
+      const s = await settled(p);
+      assert.equal(s.error, null);
+      const shown = await p.evaluate(() => ({ resolution: document.body.dataset.resolution,
+        version: Number(document.body.dataset.version), colorsVersion: window.polychrome.colorsVersion }));
+      assert.equal(shown.colorsVersion, shown.version, `status of version ${shown.version} (${shown.resolution}) over colors of version ${shown.colorsVersion}`);
+    }
+  } finally {
+    await ctx.close();
+    await stopServer(proc);
+  }
 });

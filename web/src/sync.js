@@ -28,8 +28,11 @@ export async function refreshLabels() {
   app.labelsVersion = version;
 }
 
-/// Takes a server state (a change's reply, or status + scribbles) into the page.
-async function applyState(status, scribbles, { valleys = false } = {}) {
+/// Takes a server state (a change's reply, or status + scribbles) into the page. When the
+/// colors that arrive are of a newer version than `status` (the proxied session's
+/// full-resolution answer, or another client's change, published in between), the page takes
+/// that version's status and scribbles too, so the status line never describes other colors.
+async function applyState(status, scribbles, { valleys = false, depth = 0 } = {}) {
   const featureChanged = JSON.stringify(scribbles.feature_lines || []) !== JSON.stringify(app.scribbles.feature_lines || []);
   app.scribbles = scribbles;
   app.erased.clear();
@@ -37,13 +40,14 @@ async function applyState(status, scribbles, { valleys = false } = {}) {
   buildStrokeOverlay();
   await refreshColors();
   if (featureChanged || valleys) await refreshValleys();
+  if (app.colorsVersion > status.version && depth < 3) return reloadState(depth + 1);
   if (app.onState) app.onState();
 }
 
 /// Reloads the server's current state (after a 409, or when another client changed it).
-export async function reloadState() {
+export async function reloadState(depth = 0) {
   const [status, scribbles] = await Promise.all([getJSON('/api/status'), getJSON('/api/scribbles')]);
-  await applyState(status, scribbles);
+  await applyState(status, scribbles, { depth });
 }
 
 const versionParam = () => `version=${app.status ? app.status.version : 0}`;
