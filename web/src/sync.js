@@ -12,8 +12,10 @@ import { refreshCrisp, refreshUncertainty } from './views.js';
 const MAX_RETRIES = 4;
 let pending = 0;  // changes queued or in flight
 
-export async function refreshColors() {
-  const { buffer, version } = await getBinary('/api/colors');
+/// Fetches and shows the current colors (or shows `fetched`, an /api/colors answer already in
+/// hand, without waiting: the caller's status and these colors then change together).
+export async function refreshColors(fetched = null) {
+  const { buffer, version } = fetched || await getBinary('/api/colors');
   app.colorBytes = new Uint8Array(buffer);
   app.colorsVersion = version;
   if (app.flat) await refreshLabels();
@@ -33,14 +35,17 @@ export async function refreshLabels() {
 /// full-resolution answer, or another client's change, published in between), the page takes
 /// that version's status and scribbles too, so the status line never describes other colors.
 async function applyState(status, scribbles, { valleys = false, depth = 0 } = {}) {
+  const colors = await getBinary('/api/colors');
+  if (colors.version > status.version && depth < 3) return reloadState(depth + 1);
   const featureChanged = JSON.stringify(scribbles.feature_lines || []) !== JSON.stringify(app.scribbles.feature_lines || []);
+  // From here to the colors' assignment nothing waits: the status line and the colors change
+  // in the same task, so the page never shows one version's status over another's colors.
   app.scribbles = scribbles;
   app.erased.clear();
   showStatus(status);
   buildStrokeOverlay();
-  await refreshColors();
+  await refreshColors(colors);
   if (featureChanged || valleys) await refreshValleys();
-  if (app.colorsVersion > status.version && depth < 3) return reloadState(depth + 1);
   if (app.onState) app.onState();
 }
 
@@ -151,7 +156,9 @@ export function startPolling() {
     if (wasOffline) message('the server answers again');
     const stale = app.status && st.version < app.status.version;  // asked before our last change
     const changedElsewhere = app.status && st.version > app.status.version && !pending && !app.drawing;
-    if (!pending && !stale) showStatus(st);
+    // A newer version's status is shown by reloadState, together with its colors.
+    const newer = app.status && st.version > app.status.version;
+    if (!pending && !stale && !newer) showStatus(st);
     if (wasPreprocessing && st.state !== 'preprocessing') {
       wasPreprocessing = false;
       queue(async () => { await reloadState(); await refreshValleys(); });
