@@ -164,8 +164,8 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
     else if (f == 1 && start_cpu.count(k)) r.stage_cpu[k] += cpu_now() - start_cpu[k];
     if (memlog) {
       const struct mallinfo2 mi = mallinfo2();
-      std::fprintf(stderr, "memlog %-13s %.1f: rss %6.0f peak %6.0f heap-free %5.0f mmap %5.0f MiB cpu %.1f\n", stage.c_str(), f,
-                   rss_mib(), peak_rss_mib(), mi.fordblks / 1048576.0, mi.hblkhd / 1048576.0, cpu_now());
+      std::fprintf(stderr, "memlog %-13s %.1f: rss %6.0f peak %6.0f heap-free %5.0f mmap %5.0f MiB cpu %.1f wall %.2f\n", stage.c_str(),
+                   f, rss_mib(), peak_rss_mib(), mi.fordblks / 1048576.0, mi.hblkhd / 1048576.0, cpu_now(), now());
     }
   };
   opt.method = Method::Full;

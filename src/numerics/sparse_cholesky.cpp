@@ -5,6 +5,7 @@
 
 #include "../core/huge_pages.h"
 #include "polychrome/error.h"
+#include "supernodal_factorization.h"
 
 namespace polychrome::numerics {
 
@@ -115,13 +116,24 @@ void SparseCholesky::check(const char* what) const {
 }
 
 void SparseCholesky::factorize(const char* system) {
+  factorize_with(system, n_ > kParallelFactorColumns);
+}
+
+void SparseCholesky::factorize_with(const char* system, bool parallel) {
   factorized_ = false;
   reserve_numeric();
-  cholmod_factorize(A_, factor_, context_.get());
-  check("the Cholesky factorization");
-  if (context_.get()->status == CHOLMOD_NOT_POSDEF)
-    throw SolverError(where_ + ": " + system + " is not positive definite (column " +
-                      std::to_string(factor_->minor) + ")");
+  size_t minor = 0;
+  if (parallel && factor_->is_super && supernodal_factorize(A_, factor_, &minor)) {
+    factor_->minor = minor;
+    if (minor < factor_->n)
+      throw SolverError(where_ + ": " + system + " is not positive definite (column " + std::to_string(minor) + ")");
+  } else {
+    cholmod_factorize(A_, factor_, context_.get());
+    check("the Cholesky factorization");
+    if (context_.get()->status == CHOLMOD_NOT_POSDEF)
+      throw SolverError(where_ + ": " + system + " is not positive definite (column " +
+                        std::to_string(factor_->minor) + ")");
+  }
   if (!factor_->is_super || !factor_->is_ll)
     throw SolverError(where_ + ": expected a supernodal LL' factorization");
   factorized_ = true;

@@ -70,6 +70,11 @@ class SparseCholesky {
   /// matrix is not positive definite (an internal error: the callers build SPD systems).
   /// `system` names the matrix in the message ("the propagation matrix").
   void factorize(const char* system);
+  /// factorize() by supernodal_factorize() (independent subtrees in parallel; the same factor up
+  /// to rounding) when `parallel` and BLAS is found, else by CHOLMOD. factorize() takes the
+  /// parallel one above kParallelFactorColumns columns: below, results are CHOLMOD's, bit for bit.
+  void factorize_with(const char* system, bool parallel);
+  static constexpr int kParallelFactorColumns = 1000000;
   bool factorized() const { return factorized_; }
   /// The numeric factor's values (supernodal L, xsize doubles) and their count, e.g. to save them.
   const double* factor_values() const { return static_cast<const double*>(factor_->x); }
