@@ -153,15 +153,37 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   ColorizerOptions opt;
   // POLYCHROME_BENCH_MEMLOG=1: every progress event's resident set, peak and free heap on stderr.
   const bool memlog = std::getenv("POLYCHROME_BENCH_MEMLOG") != nullptr;
-  opt.progress = [&r, memlog, start_cpu = std::map<int, double>{}](const std::string& stage, double f) mutable {
+  // Each stage's CPU time is counted from its start (progress 0) to its first end (progress 1: the
+  // descriptors report 1 twice) during preprocessing only (a feature line's field and weights later
+  // in the row are not the preprocessing's). Between two stages: the weights (the basic ones after
+  // the distances, the full ones after the field), else the wait for the analysis thread ("other").
+  // The analysis thread (METIS, beside curvature … valleys) counts in whichever stage runs beside it.
+  struct StageClock {
+    int open = -1, last = -1;
+    double start = 0, last_end = 0;
+    bool done = false;  // preprocessing ended
+  };
+  auto clock = std::make_shared<StageClock>();
+  opt.progress = [&r, memlog, clock](const std::string& stage, double f) {
     static const char* names[kStages - 1] = {"curvature", "descriptors", "distances", "valleys", "field", "weights",
                                               "factorization"};
     int k = kStages - 1;
     for (int i = 0; i < kStages - 1; ++i)
       if (stage == names[i]) k = i;
     r.stage_rss[k] = std::max(r.stage_rss[k], rss_mib());
-    if (f == 0) start_cpu[k] = cpu_now();
-    else if (f == 1 && start_cpu.count(k)) r.stage_cpu[k] += cpu_now() - start_cpu[k];
+    StageClock& sc = *clock;
+    if (!sc.done && f == 0 && sc.open < 0) {
+      sc.start = cpu_now();
+      if (sc.last >= 0) {
+        const bool weights = (sc.last == 2 && k == 3) || (sc.last == 4 && k == 5);
+        r.stage_cpu[weights ? 5 : kStages - 1] += sc.start - sc.last_end;
+      }
+      sc.open = k;
+    } else if (!sc.done && f == 1 && sc.open == k) {
+      sc.last_end = cpu_now();
+      r.stage_cpu[k] += sc.last_end - sc.start;
+      sc.open = -1, sc.last = k;
+    }
     if (memlog) {
       const struct mallinfo2 mi = mallinfo2();
       std::fprintf(stderr, "memlog %-13s %.1f: rss %6.0f peak %6.0f heap-free %5.0f mmap %5.0f MiB cpu %.1f wall %.2f\n", stage.c_str(),
@@ -182,6 +204,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   r.preprocess_cpu = cpu_now() - c0;
   r.preprocess_peak_mib = peak_rss_mib();
   r.t = c.timings();
+  clock->done = true;
   if (std::getenv("POLYCHROME_BENCH_PREPROCESS_ONLY")) return r;  // POLYCHROME_BENCH_PREPROCESS_ONLY=1: stop here
   // The preprocessing cache's file, as `polychrome preprocess` writes it (before any solve: with
   // the factorization done at the end of preprocessing).
@@ -455,9 +478,9 @@ int main(int argc, char** argv) {
         r.line_solve, r.cache_mib, r.load, r.cached_solve, r.rmbig, r.rmbig_exact, rmbig_err.c_str(), err.c_str(), r.preprocess_peak_mib, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     std::printf("%-16s cpu s of each stage: curvature %.1f, descriptors %.1f, distances %.1f, valleys %.1f, field %.1f, "
-                "weights %.1f, factorization %.1f\n",
+                "weights %.1f, factorization %.1f, analysis wait %.1f\n",
                 "", r.stage_cpu[0], r.stage_cpu[1], r.stage_cpu[2], r.stage_cpu[3], r.stage_cpu[4], r.stage_cpu[5],
-                r.stage_cpu[6]);
+                r.stage_cpu[6], r.stage_cpu[7]);
     std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms; rmbig: %d vertices erased, %s\n",
                 "", repeat, 1000 * r.add, 1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu, r.points_big,
                 r.rmbig_approx ? "approximate first answer" : "exact at once");

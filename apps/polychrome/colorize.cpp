@@ -109,7 +109,9 @@ int run_colorize(const ColorizeArgs& a) {
   std::optional<Colorizer> colorizer;
   std::unique_ptr<ProxyColorizer> proxied;
   if (proxy_target == 0) {
-    colorizer.emplace(open_colorizer(mesh, opt, cache, &outcome));
+    // The session takes the mesh over (at 6.4M faces a second copy is ~150 MB of the peak);
+    // the outputs below read it back from the session.
+    colorizer.emplace(open_colorizer(std::move(mesh), opt, cache, &outcome));
     if (cache.enabled && !outcome.hit && !outcome.stored) warn("preprocessing cache not written: " + outcome.note);
   } else {
     ProxyPathOptions po;
@@ -118,6 +120,7 @@ int run_colorize(const ColorizeArgs& a) {
     proxied = std::make_unique<ProxyColorizer>(mesh, opt, po);
   }
   const double preprocess_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  const Mesh& input = colorizer ? colorizer->mesh() : mesh;  // the input mesh, wherever it is now
   Coloring result;
   Constraints constraints;
   if (colorizer) {
@@ -144,7 +147,7 @@ int run_colorize(const ColorizeArgs& a) {
   std::vector<Vec3> crisp_colors;
   std::vector<int> crisp_vertex_labels;
   if (a.crisp) {
-    crisp = crisp_borders(mesh, probabilities);
+    crisp = crisp_borders(input, probabilities);
     crisp_colors = crisp_vertex_colors(crisp, constraints.label_rgb, result.vertex_colors);
     const int K = crisp.num_labels;
     crisp_vertex_labels = result.vertex_labels;
@@ -166,9 +169,9 @@ int run_colorize(const ColorizeArgs& a) {
       write_mesh_regions(a.out, crisp.mesh, &crisp_colors, regions, wopt);
       if (lower_extension(a.out) == ".obj") written.push_back(fs::path(a.out).replace_extension(".mtl").string());
     } else if (three_mf) {
-      write_mesh_regions(a.out, mesh, &result.vertex_colors, regions, wopt);
+      write_mesh_regions(a.out, input, &result.vertex_colors, regions, wopt);
     } else {
-      write_mesh(a.out, mesh, &result.vertex_colors);
+      write_mesh(a.out, input, &result.vertex_colors);
     }
     written.push_back(a.out);
     if (!a.face_labels.empty()) {
@@ -180,12 +183,12 @@ int run_colorize(const ColorizeArgs& a) {
       written.push_back(a.vertex_labels);
     }
     if (!a.face_sources.empty()) {
-      std::vector<int> sources(mesh.num_faces());
+      std::vector<int> sources(input.num_faces());
       if (a.crisp) {
         sources.resize(crisp.source_triangle.size());
-        for (size_t t = 0; t < sources.size(); ++t) sources[t] = mesh.triangle_face[crisp.source_triangle[t]];
+        for (size_t t = 0; t < sources.size(); ++t) sources[t] = input.triangle_face[crisp.source_triangle[t]];
       } else {
-        for (int f = 0; f < mesh.num_faces(); ++f) sources[f] = f;
+        for (int f = 0; f < input.num_faces(); ++f) sources[f] = f;
       }
       write_labels(a.face_sources, sources);
       written.push_back(a.face_sources);
@@ -197,9 +200,9 @@ int run_colorize(const ColorizeArgs& a) {
           {"scribbles", scribble_path},
           {"method", a.basic ? "basic" : "full"},
           {"weights", a.weights},
-          {"vertices", mesh.num_vertices()},
-          {"faces", mesh.num_faces()},
-          {"triangles", mesh.num_triangles()},
+          {"vertices", input.num_vertices()},
+          {"faces", input.num_faces()},
+          {"triangles", input.num_triangles()},
           {"strokes", scribbles.strokes.size()},
           {"feature_lines", scribbles.feature_lines.size()},
           {"constrained_vertices", constraints.vertices.size()},
@@ -207,8 +210,8 @@ int run_colorize(const ColorizeArgs& a) {
           {"label_colors", constraints.label_colors},
           {"uncolored_vertices", result.uncolored_vertices},
           {"crisp", a.crisp},
-          {"output_vertices", a.crisp ? crisp.mesh.num_vertices() : mesh.num_vertices()},
-          {"output_faces", a.crisp ? crisp.mesh.num_faces() : mesh.num_faces()},
+          {"output_vertices", a.crisp ? crisp.mesh.num_vertices() : input.num_vertices()},
+          {"output_faces", a.crisp ? crisp.mesh.num_faces() : input.num_faces()},
           {"cut_triangles", crisp.cut_triangles},
           {"preprocess_seconds", preprocess_seconds},
           {"preprocess_cached", outcome.hit},

@@ -80,7 +80,7 @@ SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const s
   if (numeric_bytes_ <= kReserveAtAnalysisBytes) reserve_numeric();
 }
 
-void SparseCholesky::reserve_numeric() {
+void SparseCholesky::reserve_numeric(bool touch) {
   if (factor_->xtype != CHOLMOD_PATTERN) return;
   cholmod_common* cc = context_.get();
   // The numeric memory, allocated as a supernodal LLᵀ factor and touched now.
@@ -90,7 +90,7 @@ void SparseCholesky::reserve_numeric() {
   if (factor_->x && factor_->xsize > 0) {
     const size_t bytes = factor_->xsize * sizeof(double);
     detail::advise_huge_pages(factor_->x, bytes);
-    std::memset(factor_->x, 0, bytes);
+    if (touch) std::memset(factor_->x, 0, bytes);
   }
 }
 
@@ -121,9 +121,12 @@ void SparseCholesky::factorize(const char* system) {
 
 void SparseCholesky::factorize_with(const char* system, bool parallel) {
   factorized_ = false;
-  reserve_numeric();
+  // The parallel factorization writes every supernode's block itself: the first touch of fresh
+  // factor memory is then spread over its tasks instead of a serial memset (at 6.4M faces 1.9 GB).
+  const bool parallel_ok = parallel && supernodal_factorization_available();
+  reserve_numeric(/*touch*/ !parallel_ok);
   size_t minor = 0;
-  if (parallel && factor_->is_super && supernodal_factorize(A_, factor_, &minor)) {
+  if (parallel_ok && factor_->is_super && supernodal_factorize(A_, factor_, &minor)) {
     factor_->minor = minor;
     if (minor < factor_->n)
       throw SolverError(where_ + ": " + system + " is not positive definite (column " + std::to_string(minor) + ")");

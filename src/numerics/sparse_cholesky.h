@@ -98,8 +98,8 @@ class SparseCholesky {
 
  private:
   void check(const char* what) const;
-  /// Allocates and touches the numeric values of the factor unless it has them.
-  void reserve_numeric();
+  /// Allocates the numeric values of the factor unless it has them, and touches them (zeros).
+  void reserve_numeric(bool touch = true);
   std::string where_;
   int n_ = 0;
   CholmodContext context_;

@@ -141,11 +141,13 @@ struct Colorizer::Impl {
   /// Eq. 8 similarities and the weights of the full method.
   void compute_full_weights() {
     std::vector<double> shat(similarity.size());
-    for (size_t e = 0; e < shat.size(); ++e) {
-      double p = options.penalty_power == 1.0 ? penalty[e] : std::pow(penalty[e], options.penalty_power);
-      if (!gate.empty()) p *= gate[e];
-      shat[e] = similarity[e] * (1.0 - options.penalty_strength * p);
-    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, shat.size(), 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t e = r.begin(); e < r.end(); ++e) {
+        double p = options.penalty_power == 1.0 ? penalty[e] : std::pow(penalty[e], options.penalty_power);
+        if (!gate.empty()) p *= gate[e];
+        shat[e] = similarity[e] * (1.0 - options.penalty_strength * p);
+      }
+    });
     full_weights = propagation_weights(topo, shat, options.weights,
                                        options.scale_from_unpenalized ? similarity : std::vector<double>{}, geometric,
                                        similarity);

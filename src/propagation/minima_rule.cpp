@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include <tbb/parallel_for.h>
+
 #include "polychrome/error.h"
 
 namespace polychrome {
@@ -15,9 +17,9 @@ std::vector<double> negative_minima(const Mesh& mesh, const Topology& topo, cons
     throw InputError("propagation/minima_rule", "curvature", "not one value per vertex");
   auto kmin = [&](int v) { return std::min(c.k1[v], c.k2[v]); };
   std::vector<double> m(nv, 0.0);
-  for (int v = 0; v < nv; ++v) {
+  tbb::parallel_for(0, nv, [&](int v) {
     const double k = kmin(v);
-    if (!(k < 0)) continue;
+    if (!(k < 0)) return;
     const Vec3& dir = c.k1[v] <= c.k2[v] ? c.d1[v] : c.d2[v];
     // The neighbours most nearly along +dir and −dir.
     int plus = -1, minus = -1;
@@ -32,7 +34,7 @@ std::vector<double> negative_minima(const Mesh& mesh, const Topology& topo, cons
       if (-cosine > best_minus) best_minus = -cosine, minus = u;
     }
     if ((plus < 0 || k <= kmin(plus)) && (minus < 0 || k <= kmin(minus)) && (plus >= 0 || minus >= 0)) m[v] = -k;
-  }
+  });
   return m;
 }
 
@@ -49,8 +51,9 @@ std::vector<double> minima_factors(const Mesh& mesh, const Topology& topo, const
     if (x > 0) mean += x, ++n;
   if (n == 0) return f;
   mean /= n;
-  for (size_t e = 0; e < f.size(); ++e)
+  tbb::parallel_for(size_t(0), f.size(), [&](size_t e) {
     f[e] = std::exp(-options.strength * (m[topo.edges[e][0]] + m[topo.edges[e][1]]) / (2 * mean));
+  });
   return f;
 }
 

@@ -1,6 +1,7 @@
 #include "polychrome/propagation/preprocess_cache.h"
 
 #include <optional>
+#include <type_traits>
 
 #include "polychrome/cache.h"
 #include "polychrome/error.h"
@@ -15,11 +16,14 @@ uint64_t preprocess_key(const Mesh& mesh, const ColorizerOptions& o) {
   return hash_combine(hash_combine(mesh_content_hash(mesh), kPipelineVersion), preprocess_options_hash(o));
 }
 
-Colorizer open_colorizer(const Mesh& mesh, const ColorizerOptions& options, const CacheOptions& cache,
-                         CacheOutcome* outcome) {
+namespace {
+
+/// open_colorizer() for a mesh given by reference (copied into the session) or by value (taken over).
+template <class M>
+Colorizer open_cached(M&& mesh, const ColorizerOptions& options, const CacheOptions& cache, CacheOutcome* outcome) {
   CacheOutcome local;
   CacheOutcome& out = outcome ? *outcome : local;
-  if (!cache.enabled) return Colorizer(mesh, options);
+  if (!cache.enabled) return Colorizer(std::forward<M>(mesh), options);
   const std::string dir = cache.dir.empty() ? default_cache_dir() : cache.dir;
   const uint64_t key = preprocess_key(mesh, options);
   out.path = cache_entry_path(dir, key);
@@ -29,13 +33,14 @@ Colorizer open_colorizer(const Mesh& mesh, const ColorizerOptions& options, cons
     if (cache_load(out.path, key, [&](std::istream& in) { loaded.emplace(Colorizer::load_preprocessed(mesh, in, options)); },
                    &out.note)) {
       out.hit = true;
+      if constexpr (!std::is_lvalue_reference_v<M>) mesh = Mesh{};  // the session has its copy
       return std::move(*loaded);
     }
   } catch (const std::exception& e) {
     out.note = std::string("unusable entry: ") + e.what();  // rebuilt below
   }
   loaded.reset();
-  Colorizer c(mesh, options);
+  Colorizer c(std::forward<M>(mesh), options);
   try {
     cache_store(out.path, key, [&c](std::ostream& os) { c.save_preprocessed(os); });
     out.stored = true;
@@ -43,6 +48,17 @@ Colorizer open_colorizer(const Mesh& mesh, const ColorizerOptions& options, cons
     out.note = e.what();
   }
   return c;
+}
+
+}  // namespace
+
+Colorizer open_colorizer(const Mesh& mesh, const ColorizerOptions& options, const CacheOptions& cache,
+                         CacheOutcome* outcome) {
+  return open_cached(mesh, options, cache, outcome);
+}
+
+Colorizer open_colorizer(Mesh&& mesh, const ColorizerOptions& options, const CacheOptions& cache, CacheOutcome* outcome) {
+  return open_cached(std::move(mesh), options, cache, outcome);
 }
 
 }  // namespace polychrome

@@ -2,8 +2,11 @@
 #include "polychrome/propagation/weights.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
+
+#include <tbb/parallel_for.h>
 
 #include "../numerics/edge_scale.h"
 #include "polychrome/error.h"
@@ -13,6 +16,14 @@ namespace polychrome {
 namespace {
 
 constexpr const char* kWhere = "propagation/weights";
+
+/// f(e) for every edge, in parallel (each e on its own: the same result as a serial loop).
+template <class F>
+void for_each_edge(size_t ne, F&& f) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ne, 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t e = r.begin(); e < r.end(); ++e) f(e);
+  });
+}
 
 /// Literal weights: below this 1-ring standard deviation of s all neighbours count as alike.
 constexpr double kAlikeSigma = 1e-8;
@@ -45,7 +56,7 @@ void floor_weights(std::vector<double>& w, double relative_floor) {
     return;
   }
   const double floor = relative_floor * scale;
-  for (double& x : w) x = std::max(x, floor);
+  for_each_edge(w.size(), [&](size_t e) { w[e] = std::max(w[e], floor); });
 }
 
 /// The floor of propagation_weights(): w_e ≥ relative_floor × max(the largest weight at either
@@ -60,12 +71,12 @@ void floor_weights_locally(const Topology& topo, std::vector<double>& w, double 
   }
   for (int round = 0; round < kMaxFloorRounds; ++round) {
     const std::vector<double> scale = numerics::endpoint_scale(topo, w);
-    bool changed = false;
-    for (size_t e = 0; e < w.size(); ++e) {
+    std::atomic<bool> changed{false};
+    for_each_edge(w.size(), [&](size_t e) {
       const double floor = relative_floor * std::max(scale[e], median);
-      if (w[e] < floor) w[e] = floor, changed = true;
-    }
-    if (!changed) break;
+      if (w[e] < floor) w[e] = floor, changed.store(true, std::memory_order_relaxed);
+    });
+    if (!changed.load()) break;
   }
 }
 
@@ -73,7 +84,7 @@ void floor_weights_locally(const Topology& topo, std::vector<double>& w, double 
 /// scale × the median of the positive 1 − s; 0 when every s = 1 (uniform weights).
 double global_width(const std::vector<double>& ref, double scale) {
   std::vector<double> x(ref.size());
-  for (size_t e = 0; e < ref.size(); ++e) x[e] = std::max(0.0, 1.0 - ref[e]);
+  for_each_edge(ref.size(), [&](size_t e) { x[e] = std::max(0.0, 1.0 - ref[e]); });
   double m = median_of(x);
   if (!(m > 0)) {
     std::vector<double> pos;
@@ -88,10 +99,10 @@ double global_width(const std::vector<double>& ref, double scale) {
 std::vector<double> unfloored_global_weights(const std::vector<double>& s, double c, double power) {
   std::vector<double> w(s.size(), 1.0);
   if (!(c > 0)) return w;
-  for (size_t e = 0; e < s.size(); ++e) {
+  for_each_edge(s.size(), [&](size_t e) {
     const double t = std::max(0.0, 1.0 - s[e]) / c;
     w[e] = std::exp(-(power == 2.0 ? t * t : std::pow(t, power)));
-  }
+  });
   return w;
 }
 
@@ -194,23 +205,24 @@ PropagationWeights propagation_weights(const Topology& topo, const std::vector<d
   // keeps its meaning and the graph stays connected.
   std::vector<double> f(geometric.empty() ? 0 : ne, 1.0);
   if (!geometric.empty()) {
-    std::vector<double> g = geometric;
-    for (double& v : g) v = std::max(v, 0.0);
+    std::vector<double> g(ne);
+    for_each_edge(ne, [&](size_t e) { g[e] = std::max(geometric[e], 0.0); });
     double med = median_of(g);
     if (!(med > 0)) med = 1.0;
-    for (size_t e = 0; e < ne; ++e) {
+    for_each_edge(ne, [&](size_t e) {
       f[e] = std::max(g[e] / med, kMinGeometricFactor);
       if (options.geometric_power != 1.0) f[e] = std::pow(f[e], options.geometric_power);
       out.edge[e] *= f[e];
-    }
+    });
   }
   if (options.cut_off_regions == CutOffRegions::UnpenalizedFallback && !unpenalized.empty()) {
     // The edges bounding a cut-off region (endpoints in different regions) take their weight
     // without the penalty.
     const std::vector<int> region = cut_off_regions(topo, out.edge, options.island_cutoff);
     const std::vector<double> w0 = unfloored_global_weights(unpenalized, c, options.global_power);
-    for (size_t e = 0; e < ne; ++e)
+    for_each_edge(ne, [&](size_t e) {
       if (region[topo.edges[e][0]] != region[topo.edges[e][1]]) out.edge[e] = w0[e] * (f.empty() ? 1.0 : f[e]);
+    });
   }
   floor_weights_locally(topo, out.edge, options.min_weight);
   return out;

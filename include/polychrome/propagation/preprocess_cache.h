@@ -31,5 +31,8 @@ uint64_t preprocess_key(const Mesh& mesh, const ColorizerOptions& options);
 /// and stores it. Cache failures never fail the call (they are reported in outcome->note).
 Colorizer open_colorizer(const Mesh& mesh, const ColorizerOptions& options, const CacheOptions& cache,
                          CacheOutcome* outcome = nullptr);
+/// The same, taking the mesh over (one copy in memory; read it back as Colorizer::mesh()).
+Colorizer open_colorizer(Mesh&& mesh, const ColorizerOptions& options, const CacheOptions& cache,
+                         CacheOutcome* outcome = nullptr);
 
 }  // namespace polychrome
