@@ -138,7 +138,8 @@ struct Session::Impl {
   bool shown_band = false;      // ... and come from the band (full_probabilities holds its probabilities)
   bool refine_wanted = false;
   long solve_serial = 0;        // solve() calls: a band computed for an older one is dropped
-  LabelProbabilities full_probabilities;
+  // Shared, not copied, by the readers that work outside the lock (ProbabilitiesAt).
+  std::shared_ptr<const LabelProbabilities> full_probabilities;
   BandStats band_stats;
   double band_seconds = 0;
   mutable std::condition_variable full_cv;
@@ -151,7 +152,38 @@ struct Session::Impl {
   /// The probabilities (at input resolution) of the colors shown.
   const LabelProbabilities& probabilities() const {
     if (!proxied) return colorizer->last_probabilities();
-    return shown_band ? full_probabilities : proxied->probabilities();
+    return shown_band ? *full_probabilities : proxied->probabilities();
+  }
+
+  /// The probabilities of the colors shown, taken under the lock to be read outside it (the
+  /// margins, the face labels' cut): the band's are shared; the proxy's preview copies the proxy's
+  /// (#Vp × K: 8 MB at a 400K-face proxy with 5 labels, where the input's #V × K are 130 MB at
+  /// 6.4M faces) and get() transfers them; at full resolution the solve's are copied.
+  struct ProbabilitiesAt {
+    std::shared_ptr<const LabelProbabilities> input;
+    LabelProbabilities proxy;
+    Constraints constraints;  ///< the input's (through a proxy)
+    const ProxyColorizer* proxied = nullptr;
+    /// At input resolution; call without the lock (the proxy's preview is transferred here).
+    const LabelProbabilities& get() {
+      if (!input) input = std::make_shared<const LabelProbabilities>(proxied->transferred(proxy, constraints));
+      proxy = {};
+      return *input;
+    }
+  };
+  ProbabilitiesAt probabilities_at() const {
+    ProbabilitiesAt at;
+    if (!proxied) {
+      at.input = std::make_shared<const LabelProbabilities>(colorizer->last_probabilities());
+    } else if (shown_band) {
+      at.input = full_probabilities;
+      at.constraints = proxied->constraints();
+    } else {
+      at.proxy = proxied->proxy_colorizer().last_probabilities();
+      at.constraints = proxied->constraints();
+      at.proxied = proxied.get();
+    }
+    return at;
   }
 
   std::vector<HistoryState> history;  // history[cursor] is the current state
@@ -217,19 +249,20 @@ struct Session::Impl {
   /// the session may move on meanwhile, and then the result, which belongs to the solve current
   /// at the call, is returned but not kept. `probabilities`: that solve's, when the caller has
   /// copied them already (else they are copied here).
-  Labels final_face_labels(std::unique_lock<std::mutex>& lock, const LabelProbabilities* probabilities = nullptr) {
-    if (!refinement.enabled || propagated_face_labels().empty()) return std::make_shared<const std::vector<int>>(face_labels);
+  Labels final_face_labels(std::unique_lock<std::mutex>& lock, ProbabilitiesAt* probabilities = nullptr) {
+    if (!refinement.enabled || labels == 0) return std::make_shared<const std::vector<int>>(propagated_face_labels());
     const long generation = solve_generation;
     if (refined && refined_generation == generation) return refined;
     std::promise<Labels> promise;
     const bool mine = !(pending.valid() && pending_generation == generation);
     if (mine) pending = promise.get_future().share(), pending_generation = generation;
     std::shared_future<Labels> result = pending;
-    LabelProbabilities copy;
-    std::vector<int> labels;
+    ProbabilitiesAt own;
+    std::vector<int> propagated;
+    const bool propagate = face_labels_pending;  // the preview's, computed outside the lock too
     if (mine) {
-      if (!probabilities) copy = this->probabilities(), probabilities = &copy;
-      labels = face_labels;
+      if (!probabilities) own = probabilities_at(), probabilities = &own;
+      if (!propagate) propagated = face_labels;
     }
     // The input mesh and topology never change once preprocessed; the colorizer (or the proxied
     // one) lives as long as the session.
@@ -241,9 +274,11 @@ struct Session::Impl {
     lock.unlock();
     if (mine) {
       try {
+        const LabelProbabilities& lp = probabilities->get();
+        if (propagate) propagated = coloring_from_probabilities(input, probabilities->constraints, lp, true).face_labels;
         if (hook) hook(at_version);
         promise.set_value(std::make_shared<const std::vector<int>>(
-            refine_face_labels(input, topology, *probabilities, labels, options)));
+            refine_face_labels(input, topology, lp, propagated, options)));
       } catch (...) {
         promise.set_exception(std::current_exception());
       }
@@ -380,7 +415,7 @@ struct Session::Impl {
     ++solve_serial;
     ++solve_generation;
     shown_band = false;
-    full_probabilities = {};
+    full_probabilities.reset();
     colored = true;
     solve_error.clear();
     // As at full resolution, for the proxy's own update (its time, not the transfer's).
@@ -419,7 +454,7 @@ struct Session::Impl {
     face_labels_pending = false;
     ++solve_generation;
     uncolored_vertices = out.uncolored_vertices;
-    full_probabilities = std::move(lp);
+    full_probabilities = std::make_shared<const LabelProbabilities>(std::move(lp));
     band_stats = stats;
     band_seconds = out.solve_seconds;
     shown_band = true;
@@ -784,13 +819,23 @@ std::string Session::labels_json() const {
 }
 
 std::string Session::uncertainty_json() const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::unique_lock<std::mutex> lock(impl_->mutex);
   const Impl& im = *impl_;
   if (!im.has_engine()) throw NotReadyError("the mesh is still being preprocessed");
+  // The margins and regions are computed outside the lock (a pass over every vertex and edge,
+  // 6.4M faces at scan size) from this version's probabilities; the mesh and its topology never
+  // change once preprocessed.
+  const long version = im.version;
+  const bool any = im.labels > 0;
+  Impl::ProbabilitiesAt at;
+  if (any) at = im.probabilities_at();
+  const Topology& topology = im.input_topology();
+  lock.unlock();
+  if (options_.before_uncertainty) options_.before_uncertainty(version);
   json regions = json::array();
   std::vector<double> margin;
-  if (!im.propagated_face_labels().empty()) {
-    const LabelMargin lm = label_margin(mesh_, im.input_topology(), im.probabilities());
+  if (any) {
+    const LabelMargin lm = label_margin(mesh_, topology, at.get());
     margin = lm.margin;
     for (const UncertainRegion& r : lm.regions)
       regions.push_back({{"center", {r.center.x(), r.center.y(), r.center.z()}},
@@ -801,7 +846,7 @@ std::string Session::uncertainty_json() const {
   }
   json m = json::array();
   for (double x : margin) m.push_back(std::isfinite(x) ? json(x) : json(nullptr));
-  return json{{"version", im.version}, {"margin", m}, {"regions", regions}}.dump();
+  return json{{"version", version}, {"margin", m}, {"regions", regions}}.dump();
 }
 
 std::vector<int> Session::valley_triangles() const {
@@ -854,7 +899,7 @@ Session::RegionsInput Session::regions_input() const {
     r.probabilities.uncolored = mesh_.num_vertices();
     return r;
   }
-  r.probabilities = im.probabilities();
+  Impl::ProbabilitiesAt at = im.probabilities_at();  // read outside the lock, below
   std::vector<std::string> names;
   for (const Stroke& st : s.strokes) {
     const std::string c = stroke_color(st);
@@ -864,11 +909,13 @@ Session::RegionsInput Session::regions_input() const {
     for (int k = 0; k < 3; ++k) rgb[k] = std::stoi(c.substr(1 + 2 * k, 2), nullptr, 16) / 255.0;
     r.label_rgb.push_back(rgb);
   }
+  // The cut runs outside the lock, on this version's probabilities taken above.
+  r.face_labels = *im.final_face_labels(lock, &at);
+  lock.unlock();
+  r.probabilities = at.get();
   if (static_cast<int>(r.label_rgb.size()) != r.probabilities.num_labels)
     throw SolverError("the propagation has " + std::to_string(r.probabilities.num_labels) + " labels for " +
                       std::to_string(r.label_rgb.size()) + " stroke colors");
-  // Last: the cut runs outside the lock, on the copy of this version's probabilities above.
-  r.face_labels = *im.final_face_labels(lock, &r.probabilities);
   return r;
 }
 

@@ -34,6 +34,9 @@ struct SessionOptions {
   /// Tests only: called in the requesting thread just before the face labels' cut runs, outside
   /// the session's lock (other requests are answered meanwhile), with the version being cut.
   std::function<void(long version)> before_face_label_cut;
+  /// Tests only: called in the requesting thread just before uncertainty_json() computes its
+  /// margins, outside the session's lock, with the version whose margins are computed.
+  std::function<void(long version)> before_uncertainty;
   /// Tests only: called in the idle thread just before the full-resolution band is solved,
   /// outside the lock, so that a test can see the preview before the band replaces it
   /// (`polychrome serve` sets it from POLYCHROME_TEST_HOLD_BAND_MS for the browser tests).

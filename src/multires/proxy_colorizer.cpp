@@ -215,8 +215,9 @@ Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
 ProxyColorizer::BandInput ProxyColorizer::band_input() const {
   const Impl& s = *impl_;
   BandInput in;
-  if (s.lp_pending) in.proxy_probabilities = s.colorizer->last_probabilities();
-  else in.transferred = s.lp;
+  // The proxy's #Vp × K, not the input's #V × K (a copy of hundreds of MB at 6.4M faces, taken
+  // under the app session's lock): refine(BandInput) transfers them outside it.
+  in.proxy_probabilities = s.colorizer->last_probabilities();
   in.constraints = s.constraints;
   if (s.options.method == Method::Full) in.field = s.colorizer->field();
   in.options = s.options;
@@ -252,13 +253,17 @@ Coloring refine_from(const Mesh& mesh, const Proxy& proxy, const TransferMap& ma
 
 Coloring ProxyColorizer::refine(const BandInput& in, BandStats* stats, LabelProbabilities* probabilities) const {
   const Impl& s = *impl_;
-  LabelProbabilities transferred;
-  if (in.transferred.p.empty()) transfer_with_strokes(s.map, in.proxy_probabilities, in.constraints, transferred);
+  const LabelProbabilities at_input = transferred(in.proxy_probabilities, in.constraints);
   LabelProbabilities lp;
-  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band,
-                             in.transferred.p.empty() ? transferred : in.transferred, in.constraints, in.field,
-                             in.options, stats, &lp);
+  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band, at_input, in.constraints,
+                             in.field, in.options, stats, &lp);
   if (probabilities) *probabilities = std::move(lp);
+  return out;
+}
+
+LabelProbabilities ProxyColorizer::transferred(const LabelProbabilities& proxy, const Constraints& constraints) const {
+  LabelProbabilities out;
+  transfer_with_strokes(impl_->map, proxy, constraints, out);
   return out;
 }
 

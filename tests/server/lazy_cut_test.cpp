@@ -1,7 +1,9 @@
 // The face labels' cut (label_refinement) runs when a client asks for face labels, outside the
 // session's lock: other requests are answered while it runs, and what it returns belongs to the
-// version it was asked at, even when a stroke arrives meanwhile.
+// version it was asked at, even when a stroke arrives meanwhile. The same for the uncertainty's
+// margins (GET /api/uncertainty).
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -10,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/label_margin.h"
 #include "polychrome/scribbles/scribbles_format.h"
 #include "server_fixture.h"
 
@@ -137,6 +140,98 @@ TEST(HttpLazyCut, OtherRequestsAreAnsweredWhileTheCutRunsAndItsLabelsKeepTheirVe
   // A third request for the same version reuses that cut.
   EXPECT_EQ(parse_body(c.Get("/api/face-labels"))["face_labels"].get<std::vector<int>>(), cli2);
   EXPECT_EQ(gate.cut_versions.size(), 2u);
+  http.stop();
+}
+
+/// label_margins of what `colorize` propagates for `scribbles` (before the cut, which the
+/// margins do not read).
+std::vector<double> command_line_margins(const Mesh& m, const std::string& scribbles) {
+  Colorizer c(m, ColorizerOptions{});
+  c.colorize(parse_scribbles(scribbles));
+  return label_margins(c.last_probabilities());
+}
+
+/// Largest difference between served margins (null = NaN) and expected ones; +inf when a NaN
+/// stands against a number or the sizes differ.
+double margin_difference(const json& served, const std::vector<double>& want) {
+  if (served.size() != want.size()) return INFINITY;
+  double d = 0;
+  for (size_t v = 0; v < want.size(); ++v) {
+    if (served[v].is_null() != std::isnan(want[v])) return INFINITY;
+    if (!served[v].is_null()) d = std::max(d, std::abs(served[v].get<double>() - want[v]));
+  }
+  return d;
+}
+
+TEST(HttpLazyCut, TheUncertaintyIsComputedOutsideTheLockForTheVersionAsked) {
+  Gate gate;
+  server::SessionOptions so;
+  so.mesh_name = "sphere";
+  so.before_uncertainty = [&gate](long version) { gate.hold(version); };
+  const Mesh m = server_mesh();
+  server::Session session(server_mesh(), Scribbles{}, so);
+  session.start();
+  ASSERT_TRUE(session.wait_ready(60));
+  server::HttpOptions ho;
+  ho.port = 0;
+  ho.web_dir = temp_dir();
+  server::HttpServer http(session, ho);
+  http.start();
+  auto client = [&] {
+    httplib::Client c("127.0.0.1", http.port());
+    c.set_read_timeout(120, 0);
+    return c;
+  };
+  auto c = client();
+  const std::string first = two_strokes_json(m), second = quarter_strokes_json(m);
+  auto put = c.Put("/api/scribbles", first, "application/json");
+  ASSERT_EQ(put->status, 200) << put->body;
+  const long v1 = parse_body(put)["version"].get<long>();
+
+  json held;
+  std::thread asker([&] {
+    auto a = client();
+    auto r = a.Get("/api/uncertainty");
+    if (r && r->status == 200) held = parse_body(r);
+  });
+  struct Finally {
+    Gate& gate;
+    std::thread& asker;
+    ~Finally() {
+      gate.release();
+      if (asker.joinable()) asker.join();
+    }
+  } finally{gate, asker};
+  ASSERT_TRUE(gate.wait_for_cuts(1));
+  EXPECT_EQ(gate.cut_versions[0], v1);
+  // While the margins are held: the colors are read and new strokes are put and answered.
+  auto colors = c.Get("/api/colors");
+  ASSERT_TRUE(colors);
+  EXPECT_EQ(colors->status, 200);
+  EXPECT_EQ(colors->get_header_value("X-Polychrome-Version"), std::to_string(v1));
+  auto put2 = c.Put("/api/scribbles", second, "application/json");
+  ASSERT_TRUE(put2);
+  ASSERT_EQ(put2->status, 200) << put2->body;
+  const long v2 = parse_body(put2)["version"].get<long>();
+  EXPECT_GT(v2, v1);
+  gate.release();
+  asker.join();
+  EXPECT_FALSE(gate.timed_out) << "the other requests waited for the margins";
+
+  // The held answer is version 1's margins, those of the command line's propagation of the first strokes.
+  const std::vector<double> cli1 = command_line_margins(m, first), cli2 = command_line_margins(m, second);
+  ASSERT_EQ(cli1.size(), cli2.size());
+  double apart = 0;
+  for (size_t v = 0; v < cli1.size(); ++v) apart = std::max(apart, std::abs(cli1[v] - cli2[v]));
+  ASSERT_GT(apart, 0.1) << "both stroke sets give the same margins: the test could not tell them apart";
+  ASSERT_FALSE(held.is_null()) << "the held uncertainty request failed";
+  EXPECT_EQ(held["version"].get<long>(), v1);
+  EXPECT_LT(margin_difference(held["margin"], cli1), 1e-6);
+  ASSERT_FALSE(held["regions"].empty());
+  // Asked again: version 2's.
+  const json now = parse_body(c.Get("/api/uncertainty"));
+  EXPECT_EQ(now["version"].get<long>(), v2);
+  EXPECT_LT(margin_difference(now["margin"], cli2), 1e-6);
   http.stop();
 }
 

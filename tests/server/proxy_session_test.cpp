@@ -3,8 +3,12 @@
 // thread's band at input resolution (a later "full resolution" version), which is what
 // `polychrome colorize --proxy` writes for the same strokes: colors and face labels, read
 // back from the CLI's output files.
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -12,6 +16,7 @@
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/multires/proxy_colorizer.h"
+#include "polychrome/propagation/label_margin.h"
 #include "server_fixture.h"
 #include "session.h"
 
@@ -171,6 +176,59 @@ TEST(ProxySession, ValleysAndUncertaintyAreAtInputResolution) {
   const Session::RegionsInput r = session.regions_input();
   EXPECT_EQ(r.probabilities.p.size(), size_t(mesh.num_vertices()) * 2);
   EXPECT_EQ(r.face_labels.size(), size_t(mesh.num_faces()));
+}
+
+TEST(ProxySession, ThePreviewsUncertaintyAndFaceLabelsAreTheTransferredProposals) {
+  // While the band is held the preview is shown: its margins and face labels are read from the
+  // proxy's probabilities transferred to every vertex (outside the session's lock), i.e. those of
+  // ProxyColorizer::solve without the band.
+  const Mesh mesh = bumpy_sphere();
+  std::mutex m;
+  std::condition_variable cv;
+  bool open = false;
+  SessionOptions o = proxied_options();
+  o.before_band = [&] {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait_for(lock, std::chrono::seconds(60), [&] { return open; });
+  };
+  const std::string s = scribbles_json({stroke(0, "#ff0000"), stroke(2000, "#0000ff"), stroke(4000, "#00ff00")});
+  Session session(mesh, {}, o);
+  struct Release {
+    std::mutex& m;
+    std::condition_variable& cv;
+    bool& open;
+    ~Release() {
+      std::lock_guard<std::mutex> lock(m);
+      open = true;
+      cv.notify_all();
+    }
+  } release{m, cv, open};
+  session.start();
+  ASSERT_TRUE(session.wait_ready(120));
+  const long v = session.set_scribbles_json(s);
+  ASSERT_FALSE(session.full_resolution());
+  ProxyPathOptions po;
+  po.simplification.target_faces = kProxyFaces;
+  ProxyColorizer reference(mesh, ColorizerOptions{}, po);
+  const Coloring proxied = reference.solve(parse_scribbles(s));
+  const std::vector<double> want = label_margins(reference.probabilities());
+  const auto u = nlohmann::json::parse(session.uncertainty_json());
+  EXPECT_EQ(u["version"], v);
+  ASSERT_EQ(u["margin"].size(), want.size());
+  int compared = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    ASSERT_EQ(u["margin"][i].is_null(), std::isnan(want[i])) << i;
+    if (u["margin"][i].is_null()) continue;
+    ASSERT_NEAR(u["margin"][i].get<double>(), want[i], 1e-9) << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, mesh.num_vertices() / 2);
+  // The face labels of the preview: the transferred probabilities' after the cut, as
+  // ProxyColorizer::solve gives them (the session's solves skip the cut; the request runs it).
+  const auto labels = nlohmann::json::parse(session.labels_json());
+  EXPECT_EQ(labels["version"], v);
+  EXPECT_EQ(labels["face_labels"].get<std::vector<int>>(), proxied.face_labels);
+  EXPECT_FALSE(session.full_resolution()) << "the band was not held: the test read the full-resolution answer";
 }
 
 }  // namespace

@@ -61,8 +61,7 @@ class ProxyColorizer {
   /// What refine() reads, copied: the app's session computes the band in its idle thread, outside
   /// its lock, while strokes go on changing this session (server/session.cpp).
   struct BandInput {
-    LabelProbabilities transferred;  ///< at input resolution; empty after preview(): then ...
-    LabelProbabilities proxy_probabilities;  ///< ... the proxy's, transferred by refine()
+    LabelProbabilities proxy_probabilities;  ///< the last solve's, on the proxy (#Vp × K), transferred by refine()
     Constraints constraints;
     std::vector<Vec3> field;  ///< the proxy's feature-line field (#Vp; empty for the basic method)
     ColorizerOptions options;
@@ -72,6 +71,10 @@ class ProxyColorizer {
   /// (the mesh, the proxy, the transfer map), so it may run beside solve(). The refined
   /// probabilities go to *probabilities when given.
   Coloring refine(const BandInput& in, BandStats* stats = nullptr, LabelProbabilities* probabilities = nullptr) const;
+  /// The proxy's probabilities `proxy` (a copy of proxy_colorizer().last_probabilities()) at input
+  /// resolution, the vertices of `constraints` keeping their label: what probabilities() holds
+  /// after a solve. Reads only what never changes after construction, so it may run beside solve().
+  LabelProbabilities transferred(const LabelProbabilities& proxy, const Constraints& constraints) const;
 
   /// The input mesh's topology and surface locator (stroke location), built on first use.
   const Topology& input_topology();
