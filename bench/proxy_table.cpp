@@ -11,6 +11,7 @@
 //   build/polychrome_bench_proxy --only nefertiti-x64 --proxy-faces 200000
 //   build/polychrome_bench_proxy --huge --only nefertiti-x256   (25.6M faces; --proxy-faces 0: automatic)
 //   build/polychrome_bench_proxy --session-only                 the second table alone
+//   build/polychrome_bench_proxy --session-only --normal-priority-band   the band at normal priority (comparison)
 //
 // The second table measures the same strokes through the app's session (server::Session with
 // proxy_faces, what `serve --proxy` runs), in its own child process per row: the time until the
@@ -29,6 +30,7 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -181,12 +183,13 @@ struct SessionRow {
   int faces = 0, proxy_faces = 0, band_vertices = 0;
   double ready = 0, first = 0, first_cpu = 0, first_full = 0;
   double add = 0, add_cpu = 0, add_proxy = 0, add_transfer = 0, add_full = 0, undo = 0, undo_cpu = 0, remove = 0, remove_cpu = 0;
+  double busy_add = 0, busy_add_cpu = 0, busy_remove = 0, busy_remove_cpu = 0;  // while the band runs
   double load = 0, peak_mib = 0;
 };
 static_assert(std::is_trivially_copyable_v<SessionRow>);
 
 #ifdef POLYCHROME_BENCH_SESSION
-SessionRow measure_session(const std::string& path, int subdivisions, int proxy_faces) {
+SessionRow measure_session(const std::string& path, int subdivisions, int proxy_faces, bool idle_band) {
   SessionRow r;
   Mesh mesh = read_mesh(path);
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
@@ -201,6 +204,7 @@ SessionRow measure_session(const std::string& path, int subdivisions, int proxy_
   }
   server::SessionOptions so;
   so.mesh_name = "bench";
+  so.idle_band = idle_band;
   so.proxy_faces = proxy_faces > 0 ? proxy_faces : auto_proxy_faces(mesh, available_memory_bytes(), 4);
   if (so.proxy_faces <= 0) so.proxy_faces = 400000;
   server::Session session(std::move(mesh), {}, so);
@@ -236,6 +240,23 @@ SessionRow measure_session(const std::string& path, int subdivisions, int proxy_
   change(ten, r.undo, r.undo_cpu, nullptr);
   change(eleven, r.remove, r.remove_cpu, nullptr);
   change(other, r.remove, r.remove_cpu, nullptr);
+  // The user's case: the next stroke comes while the previous change's band runs (0.5 s after it).
+  // Mean of 3 added and 3 removed strokes.
+  auto busy = [&](const Scribbles& before, const Scribbles& s, double& wall, double& cpu) {
+    for (int i = 0; i < 3; ++i) {
+      double w = 0, c = 0;
+      if (!session.wait_full_resolution(3600)) throw std::runtime_error("no full-resolution answer");
+      session.set_scribbles(before);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      const double c0 = cpu_seconds(), w0 = now();
+      session.set_scribbles(s);
+      w = now() - w0;
+      c = cpu_seconds() - c0;
+      wall += w / 3, cpu += c / 3;
+    }
+  };
+  busy(ten, eleven, r.busy_add, r.busy_add_cpu);
+  busy(eleven, other, r.busy_remove, r.busy_remove_cpu);
   r.load = 0.5 * (r.load + load_average());
   if (std::getenv("POLYCHROME_BENCH_PROFILE")) {  // a loop of changes to attach a profiler to
     std::fprintf(stderr, "profiling loop: pid %d\n", int(getpid()));
@@ -281,15 +302,16 @@ int main(int argc, char** argv) {
   bool huge = false;
   std::string only;
   int proxy_faces = 400000;
-  bool session_only = false, no_session = false;
+  bool session_only = false, no_session = false, idle_band = true;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--huge")) huge = true;
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--proxy-faces") && i + 1 < argc) proxy_faces = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--session-only")) session_only = true;
     else if (!std::strcmp(argv[i], "--no-session")) no_session = true;
+    else if (!std::strcmp(argv[i], "--normal-priority-band")) idle_band = false;
     else {
-      std::fprintf(stderr, "usage: polychrome_bench_proxy [--only NAME] [--proxy-faces N (0: automatic)] [--huge] [--session-only | --no-session]\n");
+      std::fprintf(stderr, "usage: polychrome_bench_proxy [--only NAME] [--proxy-faces N (0: automatic)] [--huge] [--session-only | --no-session] [--normal-priority-band]\n");
       return 2;
     }
   }
@@ -330,30 +352,33 @@ int main(int argc, char** argv) {
 #ifdef POLYCHROME_BENCH_SESSION
   if (!no_session) {
     std::printf("\nthrough the app's session (server::Session, serve --proxy): wall ms / CPU ms, load = 1-min load average\n");
-    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s %6s | %13s %13s | %5s %6s\n", "mesh", "faces", "proxy",
-                "ready", "first", "full", "add", "proxy", "xfer", "full", "undo", "rm", "load", "peak");
-    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s %6s | %13s %13s | %5s %6s\n", "", "", "faces", "s",
-                "ms wall/cpu", "s", "ms wall/cpu", "ms", "ms", "s", "ms wall/cpu", "ms wall/cpu", "", "MiB");
+    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s %6s | %13s %13s | %13s %13s | %5s %6s\n", "mesh", "faces",
+                "proxy", "ready", "first", "full", "add", "proxy", "xfer", "full", "undo", "rm", "add (band)", "rm (band)",
+                "load", "peak");
+    std::printf("%-15s %9s %8s | %6s | %13s %6s | %13s %6s %6s %6s | %13s %13s | %13s %13s | %5s %6s\n", "", "", "faces",
+                "s", "ms wall/cpu", "s", "ms wall/cpu", "ms", "ms", "s", "ms wall/cpu", "ms wall/cpu", "ms wall/cpu",
+                "ms wall/cpu", "", "MiB");
     for (const Case& k : cases) {
       if (k.huge && !huge) continue;
       if (!only.empty() && only != k.name) continue;
       SessionRow r;
       double peak = 0;
-      if (!in_child(k.name, [&] { return measure_session((data / "nefertiti.obj").string(), k.subdiv, proxy_faces); }, r,
+      if (!in_child(k.name, [&] { return measure_session((data / "nefertiti.obj").string(), k.subdiv, proxy_faces, idle_band); }, r,
                     peak)) {
         std::printf("%-15s failed\n", k.name);
         continue;
       }
       auto wc = [](double w, double c) {
-        static char buf[4][32];
+        static char buf[6][32];
         static int i = 0;
-        i = (i + 1) % 4;
+        i = (i + 1) % 6;
         std::snprintf(buf[i], sizeof buf[i], "%6.0f/%-6.0f", 1000 * w, 1000 * c);
         return buf[i];
       };
-      std::printf("%-15s %9d %8d | %6.1f | %13s %6.1f | %13s %6.0f %6.0f %6.1f | %13s %13s | %5.1f %6.0f\n", k.name,
-                  r.faces, r.proxy_faces, r.ready, wc(r.first, r.first_cpu), r.first_full, wc(r.add, r.add_cpu),
-                  1000 * r.add_proxy, 1000 * r.add_transfer, r.add_full, wc(r.undo, r.undo_cpu), wc(r.remove, r.remove_cpu), r.load, peak);
+      std::printf("%-15s %9d %8d | %6.1f | %13s %6.1f | %13s %6.0f %6.0f %6.1f | %13s %13s | %13s %13s | %5.1f %6.0f\n",
+                  k.name, r.faces, r.proxy_faces, r.ready, wc(r.first, r.first_cpu), r.first_full, wc(r.add, r.add_cpu),
+                  1000 * r.add_proxy, 1000 * r.add_transfer, r.add_full, wc(r.undo, r.undo_cpu), wc(r.remove, r.remove_cpu),
+                  wc(r.busy_add, r.busy_add_cpu), wc(r.busy_remove, r.busy_remove_cpu), r.load, peak);
       std::fflush(stdout);
     }
   }
@@ -368,6 +393,7 @@ int main(int argc, char** argv) {
       "Session table: ready: until the page can paint (proxy preprocessed, stroke location built); first, add, undo, rm:\n"
       "Session::set_scribbles (the PUT's work: strokes located, proxy solve, transfer, colors; add's proxy and xfer: the\n"
       "proxy's update and the transfer with colors and face labels, wall), full: until the band's\n"
-      "full-resolution version is published (from the change).\n");
+      "full-resolution version is published (from the change); add (band), rm (band): the same changes 0.5 s after\n"
+      "the previous one, while its band runs (mean of 3; the band at the lowest priority unless --normal-priority-band).\n");
   return 0;
 }

@@ -2,6 +2,7 @@
 #include "session.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -16,6 +17,13 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <tbb/task_arena.h>
+
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "polychrome/cache.h"
 #include "polychrome/error.h"
@@ -107,6 +115,15 @@ struct HistoryState {
 
 double seconds_since(clock_type::time_point t) {
   return std::chrono::duration<double>(clock_type::now() - t).count();
+}
+
+/// The calling thread at the lowest CPU priority (Linux: nice 19; the nice value is per thread
+/// there, and threads it creates inherit it). Elsewhere nothing changes.
+void lower_this_threads_priority() {
+#ifdef __linux__
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19) != 0)
+    std::cerr << "polychrome serve: could not lower the band's priority: " << std::strerror(errno) << "\n";
+#endif
 }
 
 }  // namespace
@@ -238,6 +255,7 @@ struct Session::Impl {
   RefinementOptions refinement;
   std::function<void(long)> before_cut;  // SessionOptions::before_face_label_cut
   std::function<void()> before_band;     // SessionOptions::before_band
+  bool idle_band = true;                 // SessionOptions::idle_band
   using Labels = std::shared_ptr<const std::vector<int>>;
   Labels refined;
   long refined_generation = -1;
@@ -437,12 +455,28 @@ struct Session::Impl {
     Coloring out;
     BandStats stats;
     bool ok = true;
-    try {
-      if (before_band) before_band();
-      out = proxied->refine(input, &stats, &lp);
-    } catch (const std::exception& e) {
-      std::cerr << "polychrome serve: the full-resolution band failed: " << e.what() << "\n";
-      ok = false;
+    auto band = [&] {
+      try {
+        if (before_band) before_band();
+        out = proxied->refine(input, &stats, &lp);
+      } catch (const std::exception& e) {
+        std::cerr << "polychrome serve: the full-resolution band failed: " << e.what() << "\n";
+        ok = false;
+      }
+    };
+    if (idle_band) {
+      // The band yields the cores to the next stroke: it runs in a thread of its own at the lowest
+      // priority (this thread keeps its own: it refactorizes under the lock), and every task it
+      // spawns runs in that thread (a TBB arena without worker slots; TBB's workers would run
+      // them at normal priority, beside the stroke's own parallel loops).
+      std::thread low([&] {
+        lower_this_threads_priority();
+        tbb::task_arena one_thread(1);
+        one_thread.execute(band);
+      });
+      low.join();
+    } else {
+      band();
     }
     input = {};
     lock.lock();
@@ -518,6 +552,7 @@ Session::Session(Mesh mesh, Scribbles initial, SessionOptions options)
   impl_->method = options_.colorizer.method;
   impl_->before_cut = options_.before_face_label_cut;
   impl_->before_band = options_.before_band;
+  impl_->idle_band = options_.idle_band;
   impl_->history.push_back(HistoryState::share(initial, nullptr));
   impl_->scribbles = std::move(initial);
   impl_->colors = default_colors(mesh_);

@@ -10,8 +10,17 @@
 #include <filesystem>
 #include <mutex>
 
+#include <thread>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/io/write_mesh.h"
@@ -230,6 +239,41 @@ TEST(ProxySession, ThePreviewsUncertaintyAndFaceLabelsAreTheTransferredProposals
   EXPECT_EQ(labels["face_labels"].get<std::vector<int>>(), proxied.face_labels);
   EXPECT_FALSE(session.full_resolution()) << "the band was not held: the test read the full-resolution answer";
 }
+
+#ifdef __linux__
+TEST(ProxySession, TheBandAndTheWorkItSpawnsRunAtTheLowestPriority) {
+  // The band yields the cores to the next stroke: its thread is at nice 19, and a parallel loop
+  // started inside it (as the band's own stages do) runs only on threads at nice 19, never on
+  // TBB's shared workers at normal priority. The session's other threads keep their priority.
+  std::mutex m;
+  std::vector<int> nice_values;
+  int hook_nice = -100;
+  SessionOptions o = proxied_options();
+  o.before_band = [&] {
+    hook_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+    tbb::parallel_for(tbb::blocked_range<int>(0, 64, 1), [&](const tbb::blocked_range<int>&) {
+      const int n = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));  // long enough for a worker to steal
+      std::lock_guard<std::mutex> lock(m);
+      nice_values.push_back(n);
+    });
+  };
+  const int before = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  Session session(bumpy_sphere(), {}, o);
+  session.start();
+  ASSERT_TRUE(session.wait_ready(120));
+  session.set_scribbles_json(scribbles_json({stroke(0, "#ff0000"), stroke(2000, "#0000ff")}));
+  ASSERT_TRUE(session.wait_full_resolution(120));
+  EXPECT_EQ(hook_nice, 19);
+  ASSERT_EQ(nice_values.size(), 64u);
+  for (int n : nice_values) EXPECT_EQ(n, 19);
+  EXPECT_EQ(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))), before);
+  // A stroke's own parallel loops (in this thread) are not lowered.
+  std::vector<int> stroke_nice(16, -100);
+  tbb::parallel_for(0, 16, [&](int i) { stroke_nice[i] = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); });
+  for (int n : stroke_nice) EXPECT_EQ(n, before);
+}
+#endif
 
 }  // namespace
 }  // namespace polychrome::test
