@@ -409,8 +409,8 @@ struct Session::Impl {
         full_resolution = true;
         refine_wanted = false;
       } else {
-        Coloring out = pc.preview(s);  // colors only: labels and probabilities when asked for
-        colors = std::move(out.vertex_colors);
+        // Colors only (labels and probabilities when asked for), written over the last ones.
+        Coloring out = pc.preview(s, colors);
         vertex_labels_pending = true;
         face_labels.clear();
         face_labels_pending = true;

@@ -160,6 +160,13 @@ Coloring ProxyColorizer::solve(const Constraints& constraints, bool face_labels)
 }
 
 Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
+  std::vector<Vec3> colors;
+  Coloring out = preview(scribbles, colors);
+  out.vertex_colors = std::move(colors);
+  return out;
+}
+
+Coloring ProxyColorizer::preview(const Scribbles& scribbles, std::vector<Vec3>& colors) {
   Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   validate_scribbles(scribbles, *s.mesh);
@@ -183,7 +190,7 @@ Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
       for (int k = 0; k < K; ++k) proxy_color[p] += plp.p[size_t(p) * K + k] * rgb[k];
   });
   Coloring out;
-  out.vertex_colors.resize(nv);
+  colors.resize(nv);
   const bool has_colors = s.mesh->colors && static_cast<int>(s.mesh->colors->size()) == nv;
   std::atomic<int> uncolored{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
@@ -199,13 +206,13 @@ Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
         col += w[k] * proxy_color[c[k]];
       }
       if (!any) ++none;
-      out.vertex_colors[v] =
+      colors[v] =
           any ? Vec3(col.cwiseMax(0.0).cwiseMin(1.0)) : has_colors ? (*s.mesh->colors)[v] : Vec3::Constant(128.0 / 255.0);
     }
     uncolored += none;
   });
   for (size_t i = 0; i < s.constraints.vertices.size(); ++i)  // the user's stroke vertices keep their label
-    out.vertex_colors[s.constraints.vertices[i]] = rgb[s.constraints.labels[i]].cwiseMax(0.0).cwiseMin(1.0);
+    colors[s.constraints.vertices[i]] = rgb[s.constraints.labels[i]].cwiseMax(0.0).cwiseMin(1.0);
   out.uncolored_vertices = uncolored;
   s.timings.transfer = seconds_since(t1);
   out.solve_seconds = seconds_since(t0);

@@ -46,6 +46,11 @@ class ProxyColorizer {
   /// computed from the proxy's colors through the transfer map — the same colors, without writing
   /// #V × K probabilities; those are transferred when first asked for (probabilities(), refine()).
   Coloring preview(const Scribbles& scribbles);
+  /// The same with the vertex colors written into `colors` (resized to #V; its storage reused, so
+  /// that a session writing each stroke's colors over the last ones does not fault in #V × 24
+  /// fresh bytes per stroke: 77 MB at 6.4M faces). The returned Coloring has no vertex_colors.
+  /// `colors` is unchanged when this throws.
+  Coloring preview(const Scribbles& scribbles, std::vector<Vec3>& colors);
   /// The scribbles' hand-drawn feature lines, located on the proxy (solve(Scribbles) does this).
   void set_feature_lines(const Scribbles& scribbles);
   /// Section 3 or the full method, for the proxy's solves and the band.
