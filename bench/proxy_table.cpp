@@ -184,6 +184,7 @@ struct SessionRow {
   double ready = 0, first = 0, first_cpu = 0, first_full = 0;
   double add = 0, add_cpu = 0, add_proxy = 0, add_transfer = 0, add_full = 0, undo = 0, undo_cpu = 0, remove = 0, remove_cpu = 0;
   double busy_add = 0, busy_add_cpu = 0, busy_remove = 0, busy_remove_cpu = 0;  // while the band runs
+  double line = 0, line_cpu = 0, line_full = 0;  // a hand-drawn feature line added
   double load = 0, peak_mib = 0;
 };
 static_assert(std::is_trivially_copyable_v<SessionRow>);
@@ -194,13 +195,15 @@ SessionRow measure_session(const std::string& path, int subdivisions, int proxy_
   Mesh mesh = read_mesh(path);
   for (int i = 0; i < subdivisions; ++i) mesh = subdivide(mesh);
   r.faces = mesh.num_triangles();
-  Scribbles ten, eleven, other;
+  Scribbles ten, eleven, other, lined;
   {
     const Topology topo = build_topology(mesh);
     eleven = make_strokes(mesh, topo, 11, 7);
     ten = eleven, other = eleven;
     ten.strokes.pop_back();
     other.strokes.erase(other.strokes.begin());
+    lined = eleven;  // + a hand-drawn feature line: a walk of 5% of the diagonal (as polychrome_bench's)
+    lined.feature_lines.push_back({make_strokes(mesh, topo, 1, 99).strokes[0].points});
   }
   server::SessionOptions so;
   so.mesh_name = "bench";
@@ -257,6 +260,9 @@ SessionRow measure_session(const std::string& path, int subdivisions, int proxy_
   };
   busy(ten, eleven, r.busy_add, r.busy_add_cpu);
   busy(eleven, other, r.busy_remove, r.busy_remove_cpu);
+  double unused = 0, unused_cpu = 0;
+  change(eleven, unused, unused_cpu, nullptr);
+  change(lined, r.line, r.line_cpu, &r.line_full);
   r.load = 0.5 * (r.load + load_average());
   if (std::getenv("POLYCHROME_BENCH_PROFILE")) {  // a loop of changes to attach a profiler to
     std::fprintf(stderr, "profiling loop: pid %d\n", int(getpid()));
@@ -379,6 +385,8 @@ int main(int argc, char** argv) {
                   k.name, r.faces, r.proxy_faces, r.ready, wc(r.first, r.first_cpu), r.first_full, wc(r.add, r.add_cpu),
                   1000 * r.add_proxy, 1000 * r.add_transfer, r.add_full, wc(r.undo, r.undo_cpu), wc(r.remove, r.remove_cpu),
                   wc(r.busy_add, r.busy_add_cpu), wc(r.busy_remove, r.busy_remove_cpu), r.load, peak);
+      std::printf("%-15s feature line added: %s ms wall/cpu, its full resolution %.1f s\n", k.name, wc(r.line, r.line_cpu),
+                  r.line_full);
       std::fflush(stdout);
     }
   }
@@ -394,6 +402,6 @@ int main(int argc, char** argv) {
       "Session::set_scribbles (the PUT's work: strokes located, proxy solve, transfer, colors; add's proxy and xfer: the\n"
       "proxy's update and the transfer with colors and face labels, wall), full: until the band's\n"
       "full-resolution version is published (from the change); add (band), rm (band): the same changes 0.5 s after\n"
-      "the previous one, while its band runs (mean of 3; the band at the lowest priority unless --normal-priority-band).\n");
+      "the previous one, while its band runs (mean of 3; the band at nice 10 unless --normal-priority-band).\n");
   return 0;
 }

@@ -117,11 +117,14 @@ double seconds_since(clock_type::time_point t) {
   return std::chrono::duration<double>(clock_type::now() - t).count();
 }
 
-/// The calling thread at the lowest CPU priority (Linux: nice 19; the nice value is per thread
-/// there, and threads it creates inherit it). Elsewhere nothing changes.
+/// The calling thread at a low CPU priority (Linux: nice 10; the nice value is per thread there,
+/// and threads it creates inherit it). Against a thread at nice 0 it gets about a tenth of a core;
+/// nice 19 (a seventieth) starved the band on a loaded machine: 0.6% of a core beside 17 other
+/// runnable processes, the full-resolution answer minutes late. Elsewhere nothing changes.
+constexpr int kBandNice = 10;
 void lower_this_threads_priority() {
 #ifdef __linux__
-  if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19) != 0)
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kBandNice) != 0)
     std::cerr << "polychrome serve: could not lower the band's priority: " << std::strerror(errno) << "\n";
 #endif
 }
@@ -465,7 +468,7 @@ struct Session::Impl {
       }
     };
     if (idle_band) {
-      // The band yields the cores to the next stroke: it runs in a thread of its own at the lowest
+      // The band yields the cores to the next stroke: it runs in a thread of its own at a low
       // priority (this thread keeps its own: it refactorizes under the lock), and every task it
       // spawns runs in that thread (a TBB arena without worker slots; TBB's workers would run
       // them at normal priority, beside the stroke's own parallel loops).

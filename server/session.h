@@ -41,8 +41,8 @@ struct SessionOptions {
   /// outside the lock, so that a test can see the preview before the band replaces it
   /// (`polychrome serve` sets it from POLYCHROME_TEST_HOLD_BAND_MS for the browser tests).
   std::function<void()> before_band;
-  /// Through a proxy: the band runs at the lowest CPU priority in one thread of its own (Linux:
-  /// nice 19, its parallel loops in that thread too), so that the next stroke's answer does not
+  /// Through a proxy: the band runs at a low CPU priority in one thread of its own (Linux:
+  /// nice 10, its parallel loops in that thread too), so that the next stroke's answer does not
   /// share the cores with it; false: at normal priority on every core (the bench's comparison).
   bool idle_band = true;
 };

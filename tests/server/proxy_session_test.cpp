@@ -241,9 +241,9 @@ TEST(ProxySession, ThePreviewsUncertaintyAndFaceLabelsAreTheTransferredProposals
 }
 
 #ifdef __linux__
-TEST(ProxySession, TheBandAndTheWorkItSpawnsRunAtTheLowestPriority) {
-  // The band yields the cores to the next stroke: its thread is at nice 19, and a parallel loop
-  // started inside it (as the band's own stages do) runs only on threads at nice 19, never on
+TEST(ProxySession, TheBandAndTheWorkItSpawnsRunAtALowPriority) {
+  // The band yields the cores to the next stroke: its thread is at nice 10, and a parallel loop
+  // started inside it (as the band's own stages do) runs only on threads at nice 10, never on
   // TBB's shared workers at normal priority. The session's other threads keep their priority.
   std::mutex m;
   std::vector<int> nice_values;
@@ -264,9 +264,9 @@ TEST(ProxySession, TheBandAndTheWorkItSpawnsRunAtTheLowestPriority) {
   ASSERT_TRUE(session.wait_ready(120));
   session.set_scribbles_json(scribbles_json({stroke(0, "#ff0000"), stroke(2000, "#0000ff")}));
   ASSERT_TRUE(session.wait_full_resolution(120));
-  EXPECT_EQ(hook_nice, 19);
+  EXPECT_EQ(hook_nice, 10);
   ASSERT_EQ(nice_values.size(), 64u);
-  for (int n : nice_values) EXPECT_EQ(n, 19);
+  for (int n : nice_values) EXPECT_EQ(n, 10);
   EXPECT_EQ(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))), before);
   // A stroke's own parallel loops (in this thread) are not lowered.
   std::vector<int> stroke_nice(16, -100);
