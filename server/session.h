@@ -34,10 +34,17 @@ struct SessionOptions {
   /// Tests only: called in the requesting thread just before the face labels' cut runs, outside
   /// the session's lock (other requests are answered meanwhile), with the version being cut.
   std::function<void(long version)> before_face_label_cut;
+  /// Tests only: called in the requesting thread just before uncertainty_json() computes its
+  /// margins, outside the session's lock, with the version whose margins are computed.
+  std::function<void(long version)> before_uncertainty;
   /// Tests only: called in the idle thread just before the full-resolution band is solved,
   /// outside the lock, so that a test can see the preview before the band replaces it
   /// (`polychrome serve` sets it from POLYCHROME_TEST_HOLD_BAND_MS for the browser tests).
   std::function<void()> before_band;
+  /// Through a proxy: the band runs at a low CPU priority in one thread of its own (Linux:
+  /// nice 10, its parallel loops in that thread too), so that the next stroke's answer does not
+  /// share the cores with it; false: at normal priority on every core (the bench's comparison).
+  bool idle_band = true;
 };
 
 /// Where the preprocessing is.

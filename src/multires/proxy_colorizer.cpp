@@ -160,6 +160,13 @@ Coloring ProxyColorizer::solve(const Constraints& constraints, bool face_labels)
 }
 
 Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
+  std::vector<Vec3> colors;
+  Coloring out = preview(scribbles, colors);
+  out.vertex_colors = std::move(colors);
+  return out;
+}
+
+Coloring ProxyColorizer::preview(const Scribbles& scribbles, std::vector<Vec3>& colors) {
   Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   validate_scribbles(scribbles, *s.mesh);
@@ -183,7 +190,7 @@ Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
       for (int k = 0; k < K; ++k) proxy_color[p] += plp.p[size_t(p) * K + k] * rgb[k];
   });
   Coloring out;
-  out.vertex_colors.resize(nv);
+  colors.resize(nv);
   const bool has_colors = s.mesh->colors && static_cast<int>(s.mesh->colors->size()) == nv;
   std::atomic<int> uncolored{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
@@ -199,13 +206,13 @@ Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
         col += w[k] * proxy_color[c[k]];
       }
       if (!any) ++none;
-      out.vertex_colors[v] =
+      colors[v] =
           any ? Vec3(col.cwiseMax(0.0).cwiseMin(1.0)) : has_colors ? (*s.mesh->colors)[v] : Vec3::Constant(128.0 / 255.0);
     }
     uncolored += none;
   });
   for (size_t i = 0; i < s.constraints.vertices.size(); ++i)  // the user's stroke vertices keep their label
-    out.vertex_colors[s.constraints.vertices[i]] = rgb[s.constraints.labels[i]].cwiseMax(0.0).cwiseMin(1.0);
+    colors[s.constraints.vertices[i]] = rgb[s.constraints.labels[i]].cwiseMax(0.0).cwiseMin(1.0);
   out.uncolored_vertices = uncolored;
   s.timings.transfer = seconds_since(t1);
   out.solve_seconds = seconds_since(t0);
@@ -215,8 +222,9 @@ Coloring ProxyColorizer::preview(const Scribbles& scribbles) {
 ProxyColorizer::BandInput ProxyColorizer::band_input() const {
   const Impl& s = *impl_;
   BandInput in;
-  if (s.lp_pending) in.proxy_probabilities = s.colorizer->last_probabilities();
-  else in.transferred = s.lp;
+  // The proxy's #Vp × K, not the input's #V × K (a copy of hundreds of MB at 6.4M faces, taken
+  // under the app session's lock): refine(BandInput) transfers them outside it.
+  in.proxy_probabilities = s.colorizer->last_probabilities();
   in.constraints = s.constraints;
   if (s.options.method == Method::Full) in.field = s.colorizer->field();
   in.options = s.options;
@@ -252,13 +260,17 @@ Coloring refine_from(const Mesh& mesh, const Proxy& proxy, const TransferMap& ma
 
 Coloring ProxyColorizer::refine(const BandInput& in, BandStats* stats, LabelProbabilities* probabilities) const {
   const Impl& s = *impl_;
-  LabelProbabilities transferred;
-  if (in.transferred.p.empty()) transfer_with_strokes(s.map, in.proxy_probabilities, in.constraints, transferred);
+  const LabelProbabilities at_input = transferred(in.proxy_probabilities, in.constraints);
   LabelProbabilities lp;
-  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band,
-                             in.transferred.p.empty() ? transferred : in.transferred, in.constraints, in.field,
-                             in.options, stats, &lp);
+  Coloring out = refine_from(*s.mesh, s.proxy, s.map, s.topo.get(), s.proxy_options.band, at_input, in.constraints,
+                             in.field, in.options, stats, &lp);
   if (probabilities) *probabilities = std::move(lp);
+  return out;
+}
+
+LabelProbabilities ProxyColorizer::transferred(const LabelProbabilities& proxy, const Constraints& constraints) const {
+  LabelProbabilities out;
+  transfer_with_strokes(impl_->map, proxy, constraints, out);
   return out;
 }
 

@@ -3,15 +3,29 @@
 // thread's band at input resolution (a later "full resolution" version), which is what
 // `polychrome colorize --proxy` writes for the same strokes: colors and face labels, read
 // back from the CLI's output files.
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
+
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "polychrome/io/read_mesh.h"
 #include "polychrome/io/write_mesh.h"
 #include "polychrome/multires/proxy_colorizer.h"
+#include "polychrome/propagation/label_margin.h"
 #include "server_fixture.h"
 #include "session.h"
 
@@ -172,6 +186,94 @@ TEST(ProxySession, ValleysAndUncertaintyAreAtInputResolution) {
   EXPECT_EQ(r.probabilities.p.size(), size_t(mesh.num_vertices()) * 2);
   EXPECT_EQ(r.face_labels.size(), size_t(mesh.num_faces()));
 }
+
+TEST(ProxySession, ThePreviewsUncertaintyAndFaceLabelsAreTheTransferredProposals) {
+  // While the band is held the preview is shown: its margins and face labels are read from the
+  // proxy's probabilities transferred to every vertex (outside the session's lock), i.e. those of
+  // ProxyColorizer::solve without the band.
+  const Mesh mesh = bumpy_sphere();
+  std::mutex m;
+  std::condition_variable cv;
+  bool open = false;
+  SessionOptions o = proxied_options();
+  o.before_band = [&] {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait_for(lock, std::chrono::seconds(60), [&] { return open; });
+  };
+  const std::string s = scribbles_json({stroke(0, "#ff0000"), stroke(2000, "#0000ff"), stroke(4000, "#00ff00")});
+  Session session(mesh, {}, o);
+  struct Release {
+    std::mutex& m;
+    std::condition_variable& cv;
+    bool& open;
+    ~Release() {
+      std::lock_guard<std::mutex> lock(m);
+      open = true;
+      cv.notify_all();
+    }
+  } release{m, cv, open};
+  session.start();
+  ASSERT_TRUE(session.wait_ready(120));
+  const long v = session.set_scribbles_json(s);
+  ASSERT_FALSE(session.full_resolution());
+  ProxyPathOptions po;
+  po.simplification.target_faces = kProxyFaces;
+  ProxyColorizer reference(mesh, ColorizerOptions{}, po);
+  const Coloring proxied = reference.solve(parse_scribbles(s));
+  const std::vector<double> want = label_margins(reference.probabilities());
+  const auto u = nlohmann::json::parse(session.uncertainty_json());
+  EXPECT_EQ(u["version"], v);
+  ASSERT_EQ(u["margin"].size(), want.size());
+  int compared = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    ASSERT_EQ(u["margin"][i].is_null(), std::isnan(want[i])) << i;
+    if (u["margin"][i].is_null()) continue;
+    ASSERT_NEAR(u["margin"][i].get<double>(), want[i], 1e-9) << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, mesh.num_vertices() / 2);
+  // The face labels of the preview: the transferred probabilities' after the cut, as
+  // ProxyColorizer::solve gives them (the session's solves skip the cut; the request runs it).
+  const auto labels = nlohmann::json::parse(session.labels_json());
+  EXPECT_EQ(labels["version"], v);
+  EXPECT_EQ(labels["face_labels"].get<std::vector<int>>(), proxied.face_labels);
+  EXPECT_FALSE(session.full_resolution()) << "the band was not held: the test read the full-resolution answer";
+}
+
+#ifdef __linux__
+TEST(ProxySession, TheBandAndTheWorkItSpawnsRunAtALowPriority) {
+  // The band yields the cores to the next stroke: its thread is at nice 10, and a parallel loop
+  // started inside it (as the band's own stages do) runs only on threads at nice 10, never on
+  // TBB's shared workers at normal priority. The session's other threads keep their priority.
+  std::mutex m;
+  std::vector<int> nice_values;
+  int hook_nice = -100;
+  SessionOptions o = proxied_options();
+  o.before_band = [&] {
+    hook_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+    tbb::parallel_for(tbb::blocked_range<int>(0, 64, 1), [&](const tbb::blocked_range<int>&) {
+      const int n = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));  // long enough for a worker to steal
+      std::lock_guard<std::mutex> lock(m);
+      nice_values.push_back(n);
+    });
+  };
+  const int before = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  Session session(bumpy_sphere(), {}, o);
+  session.start();
+  ASSERT_TRUE(session.wait_ready(120));
+  session.set_scribbles_json(scribbles_json({stroke(0, "#ff0000"), stroke(2000, "#0000ff")}));
+  ASSERT_TRUE(session.wait_full_resolution(120));
+  EXPECT_EQ(hook_nice, 10);
+  ASSERT_EQ(nice_values.size(), 64u);
+  for (int n : nice_values) EXPECT_EQ(n, 10);
+  EXPECT_EQ(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))), before);
+  // A stroke's own parallel loops (in this thread) are not lowered.
+  std::vector<int> stroke_nice(16, -100);
+  tbb::parallel_for(0, 16, [&](int i) { stroke_nice[i] = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); });
+  for (int n : stroke_nice) EXPECT_EQ(n, before);
+}
+#endif
 
 }  // namespace
 }  // namespace polychrome::test

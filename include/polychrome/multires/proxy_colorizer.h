@@ -46,6 +46,11 @@ class ProxyColorizer {
   /// computed from the proxy's colors through the transfer map — the same colors, without writing
   /// #V × K probabilities; those are transferred when first asked for (probabilities(), refine()).
   Coloring preview(const Scribbles& scribbles);
+  /// The same with the vertex colors written into `colors` (resized to #V; its storage reused, so
+  /// that a session writing each stroke's colors over the last ones does not fault in #V × 24
+  /// fresh bytes per stroke: 77 MB at 6.4M faces). The returned Coloring has no vertex_colors.
+  /// `colors` is unchanged when this throws.
+  Coloring preview(const Scribbles& scribbles, std::vector<Vec3>& colors);
   /// The scribbles' hand-drawn feature lines, located on the proxy (solve(Scribbles) does this).
   void set_feature_lines(const Scribbles& scribbles);
   /// Section 3 or the full method, for the proxy's solves and the band.
@@ -61,8 +66,7 @@ class ProxyColorizer {
   /// What refine() reads, copied: the app's session computes the band in its idle thread, outside
   /// its lock, while strokes go on changing this session (server/session.cpp).
   struct BandInput {
-    LabelProbabilities transferred;  ///< at input resolution; empty after preview(): then ...
-    LabelProbabilities proxy_probabilities;  ///< ... the proxy's, transferred by refine()
+    LabelProbabilities proxy_probabilities;  ///< the last solve's, on the proxy (#Vp × K), transferred by refine()
     Constraints constraints;
     std::vector<Vec3> field;  ///< the proxy's feature-line field (#Vp; empty for the basic method)
     ColorizerOptions options;
@@ -72,6 +76,10 @@ class ProxyColorizer {
   /// (the mesh, the proxy, the transfer map), so it may run beside solve(). The refined
   /// probabilities go to *probabilities when given.
   Coloring refine(const BandInput& in, BandStats* stats = nullptr, LabelProbabilities* probabilities = nullptr) const;
+  /// The proxy's probabilities `proxy` (a copy of proxy_colorizer().last_probabilities()) at input
+  /// resolution, the vertices of `constraints` keeping their label: what probabilities() holds
+  /// after a solve. Reads only what never changes after construction, so it may run beside solve().
+  LabelProbabilities transferred(const LabelProbabilities& proxy, const Constraints& constraints) const;
 
   /// The input mesh's topology and surface locator (stroke location), built on first use.
   const Topology& input_topology();
