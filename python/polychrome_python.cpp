@@ -260,7 +260,7 @@ class Session {
       std::call_once(w.cut, [&] {
         if (w.labels >= 2 && refinement_.enabled)
           w.face_labels = refine_face_labels(colorizer_->mesh(), colorizer_->topology(), w.probabilities, w.face_labels,
-                                             refinement_);
+                                             refinement_, colorizer_->cut_factors());
       });
     }
     const int* data = r->face_labels.data();

@@ -235,6 +235,10 @@ struct Session::Impl {
     // one) lives as long as the session.
     const Mesh& input = input_mesh();
     const Topology& topology = input_topology();
+    // The cut's part cues (RefinementOptions::minima, shape_diameter) of the full-resolution session; the
+    // proxied one cuts without them (its input-resolution curvature is never computed).
+    static const std::vector<double> none;
+    const std::vector<double>& cut_factors = colorizer && !proxied ? colorizer->cut_factors() : none;
     const RefinementOptions options = refinement;
     const std::function<void(long)> hook = before_cut;
     const long at_version = version;
@@ -243,7 +247,7 @@ struct Session::Impl {
       try {
         if (hook) hook(at_version);
         promise.set_value(std::make_shared<const std::vector<int>>(
-            refine_face_labels(input, topology, *probabilities, labels, options)));
+            refine_face_labels(input, topology, *probabilities, labels, options, cut_factors)));
       } catch (...) {
         promise.set_exception(std::current_exception());
       }

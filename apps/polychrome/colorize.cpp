@@ -37,6 +37,8 @@ struct ColorizeArgs {
   double shape_diameter = -1;
   double shape_diameter_threshold = -1;
   double minima_rule = -1;
+  double cut_minima = -1;
+  double cut_shape_diameter = -1;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -99,6 +101,8 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.shape_diameter >= 0) opt.shape_diameter.strength = a.shape_diameter;
   if (a.shape_diameter_threshold >= 0) opt.shape_diameter.threshold = a.shape_diameter_threshold;
   if (a.minima_rule >= 0) opt.minima.strength = a.minima_rule;
+  if (a.cut_minima >= 0) opt.refinement.minima = a.cut_minima;
+  if (a.cut_shape_diameter >= 0) opt.refinement.shape_diameter = a.cut_shape_diameter;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -320,6 +324,14 @@ Register reg{{"colorize",
                                "Strength of the minima-rule term (Hoffman & Richards): edges at negative minima of "
                                "the smaller principal curvature conduct less color; 1 (default) measured best (README, "
                                "\"Quality, measured\"); 0 turns it off")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--cut-minima", a->cut_minima,
+                               "Strength of the minima rule in the border cut's costs (\"fuzzy, then cut\"): cuts "
+                               "at negative minima of the smaller principal curvature are cheaper; 0 (default) off")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--cut-shape-diameter", a->cut_shape_diameter,
+                               "Strength of the shape-diameter term in the border cut's costs: cuts across fast "
+                               "changes of the local diameter are cheaper; 0 (default) off")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--proxy", a->proxy,
                                "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "

@@ -261,9 +261,20 @@ std::vector<double> shape_diameter_factors(const Topology& topo, const std::vect
     mean += d[e];
   }
   if (ne) mean /= static_cast<double>(ne);
+  if (options.given_mean > 0) mean = options.given_mean;
   if (!(mean > 0)) return f;
   for (size_t e = 0; e < ne; ++e) f[e] = std::exp(-options.strength * std::max(0.0, d[e] / mean - options.threshold));
   return f;
+}
+
+double shape_diameter_mean_difference(const Topology& topo, const std::vector<double>& sdf) {
+  double mean = 0;
+  for (const auto& e : topo.edges) {
+    if (static_cast<size_t>(std::max(e[0], e[1])) >= sdf.size())
+      throw InputError(kWhere, "sdf", std::to_string(sdf.size()) + " values for an edge beyond them");
+    if (sdf[e[0]] > 0 && sdf[e[1]] > 0) mean += std::abs(std::log(sdf[e[0]]) - std::log(sdf[e[1]]));
+  }
+  return topo.edges.empty() ? 0.0 : mean / static_cast<double>(topo.edges.size());
 }
 
 }  // namespace polychrome

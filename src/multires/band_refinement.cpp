@@ -13,7 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 
+#include "polychrome/descriptors/shape_diameter.h"
 #include "polychrome/error.h"
 #include "polychrome/field/penalties.h"
 #include "polychrome/geometry/cotan_laplacian.h"
@@ -99,6 +101,12 @@ PropagationWeights full_weights_with_field(const Mesh& sub, const Topology& topo
     if (geometric.empty()) geometric.assign(f.size(), 1.0);
     for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
   }
+  // The shape diameter: the sub-mesh's values of the input's (given by the caller, see refine_band).
+  if (options.shape_diameter.strength > 0 && options.shape_diameter.given) {
+    const std::vector<double> f = shape_diameter_factors(topo, *options.shape_diameter.given, options.shape_diameter);
+    if (geometric.empty()) geometric.assign(f.size(), 1.0);
+    for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
+  }
   return propagation_weights(topo, shat, options.weights, options.scale_from_unpenalized ? s : std::vector<double>{},
                              geometric);
 }
@@ -171,6 +179,14 @@ LabelProbabilities refine_band(const Mesh& mesh, const LabelProbabilities& trans
     ColorizerOptions so = options;
     so.prefactor = false;
     so.progress = {};
+    if (options.shape_diameter.given) {  // the input's shape diameter at the sub-mesh's vertices, the input's mean
+      const std::vector<double>& full = *options.shape_diameter.given;
+      if (full.size() != size_t(nv)) throw InputError("multires/band", "shape diameter", "not one value per vertex");
+      auto mine = std::make_shared<std::vector<double>>(ns);
+      for (int i = 0; i < ns; ++i) (*mine)[i] = full[global[i]];
+      so.shape_diameter.given = std::move(mine);
+      if (!(so.shape_diameter.given_mean > 0)) so.shape_diameter.given_mean = shape_diameter_mean_difference(build_topology(mesh), full);
+    }
     const bool given_field = options.method == Method::Full && field_at;
     if (given_field) so.method = Method::Basic;  // s and the geometric factor; the field comes from field_at
     const Colorizer geometry(sub, so);
@@ -183,7 +199,7 @@ LabelProbabilities refine_band(const Mesh& mesh, const LabelProbabilities& trans
         const double n = f.norm();
         field[i] = n > 1e-6 ? Vec3(f / n) : Vec3::Zero();
       }
-      given = full_weights_with_field(sub, topo, geometry.similarity(), field, options);
+      given = full_weights_with_field(sub, topo, geometry.similarity(), field, so);
     }
     const PropagationWeights& w = given_field ? given : geometry.weights(options.method);
     st.preprocess_seconds += seconds_since(t0);

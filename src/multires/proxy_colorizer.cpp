@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "polychrome/descriptors/shape_diameter.h"
+#include "polychrome/geometry/normals.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/topology.h"
 
@@ -94,6 +97,20 @@ ProxyColorizer::ProxyColorizer(const Mesh& mesh, const ColorizerOptions& options
   auto t0 = std::chrono::steady_clock::now();
   ColorizerOptions on_proxy = options;
   on_proxy.refinement.enabled = false;  // the proxy's face labels are not used: the cut runs at input resolution
+  ShapeDiameterOptions& sd = s.options.shape_diameter;
+  if ((sd.strength > 0 || (options.refinement.enabled && options.refinement.shape_diameter > 0)) && !sd.given) {
+    // The shape diameter is cast once, at input resolution: the proxy's session takes it at the
+    // vertices it keeps, the band's sub-meshes (and the cut) at theirs, normalized by the input's mean.
+    if (options.progress) options.progress("proxy: shape diameter", 0);
+    const Topology& topo = input_topology();
+    auto sdf = std::make_shared<const std::vector<double>>(shape_diameter(mesh, topo, vertex_normals(mesh, topo), sd));
+    sd.given = sdf;
+    sd.given_mean = shape_diameter_mean_difference(topo, *sdf);
+    auto on = std::make_shared<std::vector<double>>(s.proxy.full_of.size());
+    for (size_t i = 0; i < on->size(); ++i) (*on)[i] = (*sdf)[s.proxy.full_of[i]];
+    on_proxy.shape_diameter.given = std::move(on);
+    on_proxy.shape_diameter.given_mean = 0;  // the proxy's own edges, as a full-resolution session's
+  }
   s.colorizer = std::make_unique<Colorizer>(s.proxy.mesh, on_proxy);
   s.timings.preprocess = seconds_since(t0);
   if (options.progress) options.progress("proxy: transfer map", 0);

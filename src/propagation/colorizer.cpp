@@ -63,6 +63,7 @@ struct Colorizer::Impl {
 
   std::vector<Vec3> normals;
   Curvature curvature;
+  std::vector<double> cut_factors;  // #E part cues in the cut's costs; empty: none (label_refinement.h)
   std::vector<double> H;
   double median_edge = 0, min_edge = 0;
   std::vector<double> similarity;      // s (Eq. 2)
@@ -126,8 +127,15 @@ struct Colorizer::Impl {
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }
     const ShapeDiameterOptions& sd = options.shape_diameter;
+    const RefinementOptions& ro = options.refinement;
+    std::vector<double> sdf;  // cast once, for the weights and the cut alike
+    if (sd.strength > 0 || (ro.enabled && ro.shape_diameter > 0)) {
+      if (sd.given && sd.given->size() == size_t(mesh.num_vertices())) sdf = *sd.given;  // cast by the caller
+      else if (sd.given) throw InputError(kWhere, "options.shape_diameter.given", std::to_string(sd.given->size()) + " values for " + std::to_string(mesh.num_vertices()) + " vertices");
+      else sdf = shape_diameter(mesh, topo, normals, sd);
+    }
     if (sd.strength > 0) {  // Shapira et al.'s shape diameter: lower weights across fast changes of it
-      const std::vector<double> f = shape_diameter_factors(topo, shape_diameter(mesh, topo, normals, sd), sd);
+      const std::vector<double> f = shape_diameter_factors(topo, sdf, sd);
       if (geometric.empty()) geometric.assign(f.size(), 1.0);
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }
@@ -135,6 +143,20 @@ struct Colorizer::Impl {
       const std::vector<double> f = minima_factors(mesh, topo, curvature, options.minima);
       if (geometric.empty()) geometric.assign(f.size(), 1.0);
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
+    }
+    // The part cues in the cut's costs (label_refinement.h).
+    cut_factors.clear();
+    if (ro.enabled && ro.minima > 0) {
+      MinimaOptions mo;
+      mo.strength = ro.minima;
+      cut_factors = minima_factors(mesh, topo, curvature, mo);
+    }
+    if (ro.enabled && ro.shape_diameter > 0) {
+      ShapeDiameterOptions so = sd;
+      so.strength = ro.shape_diameter;
+      const std::vector<double> f = shape_diameter_factors(topo, sdf, so);
+      if (cut_factors.empty()) cut_factors.assign(f.size(), 1.0);
+      for (size_t e = 0; e < f.size(); ++e) cut_factors[e] *= f[e];
     }
   }
 
@@ -525,7 +547,7 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   Coloring out = s.coloring(constraints, s.last);
   // Face labels snapped to the best border in the fuzzy band (label_refinement.h).
   if (s.options.refinement.enabled)
-    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement);
+    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement, s.cut_factors);
   out.solve_seconds = seconds_since(t0);
   out.approximate = s.last.approximate;
   return out;
@@ -550,6 +572,7 @@ Coloring Colorizer::colorize(const Scribbles& scribbles) {
 }
 
 const std::vector<double>& Colorizer::mean_curvature() const { return impl_->H; }
+const std::vector<double>& Colorizer::cut_factors() const { return impl_->cut_factors; }
 const std::vector<double>& Colorizer::similarity() const { return impl_->similarity; }
 const std::vector<double>& Colorizer::penalty() const { return impl_->penalty; }
 const std::vector<char>& Colorizer::valley_triangles() const { return impl_->valleys; }

@@ -79,6 +79,9 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.penalty_power > 0 && std::isfinite(o.penalty_power))) bad("penalty_power", "must be positive and finite");
   if (!(o.weights.global_power > 0 && std::isfinite(o.weights.global_power)))
     bad("weights.global_power", "must be positive and finite");
+  const RefinementOptions& r = o.refinement;
+  if (!(r.minima >= 0 && std::isfinite(r.minima))) bad("refinement.minima", "must be >= 0 and finite");
+  if (!(r.shape_diameter >= 0 && std::isfinite(r.shape_diameter))) bad("refinement.shape_diameter", "must be >= 0 and finite");
   const ValleyGateOptions& g = o.valley_gates;
   if (!(g.radius > 0 && std::isfinite(g.radius))) bad("valley_gates.radius", "must be positive and finite");
   if (!(g.min_foreign >= 0 && g.min_foreign <= 1)) bad("valley_gates.min_foreign", "must be in [0, 1]");

@@ -99,12 +99,15 @@ std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs
 }
 
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
-                                    const std::vector<int>& face_labels, const RefinementOptions& options) {
+                                    const std::vector<int>& face_labels, const RefinementOptions& options,
+                                    const std::vector<double>& cut_factors) {
   const int nf = mesh.num_faces(), K = lp.num_labels;
   if (static_cast<int>(face_labels.size()) != nf)
     throw InputError(kWhere, "face labels", std::to_string(face_labels.size()) + " for " + std::to_string(nf) + " faces");
   if (lp.colored.size() != size_t(mesh.num_vertices()) || lp.p.size() != lp.colored.size() * size_t(std::max(K, 0)))
     throw InputError(kWhere, "probabilities", "sizes do not match the mesh");
+  if (!cut_factors.empty() && cut_factors.size() != topo.edges.size())
+    throw InputError(kWhere, "cut factors", std::to_string(cut_factors.size()) + " for " + std::to_string(topo.edges.size()) + " edges");
   if (!options.enabled || K < 2) return face_labels;
   // Per face: mean propagated values, its two leading labels and their margin.
   std::vector<int> first_label(nf, -1), second_label(nf, -1);
@@ -151,7 +154,7 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       if (f == g) continue;
       const double len = (mesh.positions[topo.edges[e][0]] - mesh.positions[topo.edges[e][1]]).norm();
       const double crease = mean_d > 0 ? std::exp(-options.crease.strength * d[e] / mean_d) : 1.0;
-      dual_f[e] = f, dual_g[e] = g, dual_cost[e] = len * crease;
+      dual_f[e] = f, dual_g[e] = g, dual_cost[e] = len * crease * (cut_factors.empty() ? 1.0 : cut_factors[e]);
     }
   });
   // Per face, its dual edges (in edge order): neighbour and cost.

@@ -56,16 +56,13 @@ std::string extreme_strokes(const Mesh& m) {
   return nlohmann::json{{"format", "polychrome-scribbles"}, {"version", 1}, {"strokes", strokes}}.dump();
 }
 
-}  // namespace
-
-TEST(CliProxy, LabelsAgreeWithTheFullSolveAndTheOutputKeepsTheInputOrder) {
-  const std::string path = test::shared_data("meshes/nefertiti.obj");
-  if (path.empty()) GTEST_SKIP() << "../shared/data/meshes/nefertiti.obj is absent";
+/// colorize --proxy off against --proxy 0.25 (with and without the band), `extra` options on all three.
+void expect_proxy_agrees_with_full_solve(const std::string& path, const std::string& extra) {
   const std::string dir = test::temp_dir();
   const Mesh m = read_mesh(path);
   test::write_text(dir + "/s.json", extreme_strokes(m));
   std::string out;
-  const std::string base = test::binary() + " colorize -q '" + path + "' -s '" + dir + "/s.json' --no-cache ";
+  const std::string base = test::binary() + " colorize -q '" + path + "' -s '" + dir + "/s.json' --no-cache " + extra + " ";
   ASSERT_EQ(test::run(base + "--proxy off -o " + dir + "/full.ply --face-labels " + dir + "/full.seg", &out), 0) << out;
   ASSERT_EQ(test::run(base + "--proxy 0.25 -o " + dir + "/proxy.ply --face-labels " + dir + "/proxy.seg --vertex-labels " +
                           dir + "/proxy.vseg --report " + dir + "/r.json",
@@ -105,6 +102,14 @@ TEST(CliProxy, LabelsAgreeWithTheFullSolveAndTheOutputKeepsTheInputOrder) {
   ASSERT_EQ(o.face_vertices, m.face_vertices);
   std::error_code ec;
   fs::remove_all(dir, ec);
+}
+
+}  // namespace
+
+TEST(CliProxy, LabelsAgreeWithTheFullSolveAndTheOutputKeepsTheInputOrder) {
+  const std::string path = test::shared_data("meshes/nefertiti.obj");
+  if (path.empty()) GTEST_SKIP() << "../shared/data/meshes/nefertiti.obj is absent";
+  expect_proxy_agrees_with_full_solve(path, "");
 }
 
 TEST(CliProxy, RejectsABadProxyValue) {

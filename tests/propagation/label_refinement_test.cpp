@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "polychrome/error.h"
+#include "polychrome/geometry/curvature.h"
+#include "polychrome/geometry/normals.h"
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/minima_rule.h"
 #include "test_support.h"
 
 using namespace polychrome;
@@ -197,4 +200,56 @@ TEST(LabelRefinement, DotStrokesOnASphereKeepTheirHalves) {
       ++far;
     }
   EXPECT_GT(far, m.num_faces() / 2);
+}
+
+TEST(LabelRefinement, PartCuesInTheCutCostsMoveTheBorderToAShallowGroove) {
+  // A 10 × 2 plate (40 × 8 cells) with a shallow groove z = −0.05 exp(−((x − 6)/0.5)²) across it:
+  // its bottom line x = 6 holds the negative minima of k_min, but its dihedral angles are tiny,
+  // so with the crease term off every cut across the plate costs about the same and the data term
+  // keeps the propagation's border at x = 5. The minima rule's factors (strength 3) in the cut's
+  // costs make the groove the cheap place to cut: faces left of x = 6 take label 0, right label 1.
+  const Mesh m = test::height_field(40, 8, 10, 2, [](double x, double) { return -0.05 * std::exp(-std::pow((x - 6) / 0.5, 2)); });
+  const Topology t = build_topology(m);
+  const LabelProbabilities lp = ramp(m);
+  const std::vector<int> before = argmax_faces(m, lp);
+  RefinementOptions o;
+  o.crease.strength = 0;  // the cut's own concavity term off: only the part cue differs
+  o.reach = 0;            // the margin alone bounds the band (x in 2.5..7.5)
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
+  MinimaOptions mo;
+  mo.strength = 3;
+  const std::vector<double> f = minima_factors(m, t, principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{false}), mo);
+  const std::vector<int> after = refine_face_labels(m, t, lp, before, o, f);
+  // The border follows the groove to within its cells (0.25 wide): the triangles of the column
+  // just left of x = 6 may go either way (the data term leans them to label 1).
+  int moved = 0;
+  for (int g = 0; g < m.num_faces(); ++g) {
+    if (std::abs(face_x(m, g) - 6) > 0.25) {
+      EXPECT_EQ(after[g], face_x(m, g) > 6 ? 1 : 0) << g << " at x " << face_x(m, g);
+    }
+    moved += after[g] != before[g];
+  }
+  // Of the 4 columns of cells between x = 5 and 6 (16 triangles each), at least 3 move.
+  EXPECT_GE(moved, 3 * 16);
+  EXPECT_LE(moved, 4 * 16);
+  // The factors must have one value per edge.
+  EXPECT_THROW(refine_face_labels(m, t, lp, before, o, std::vector<double>(3, 1.0)), InputError);
+}
+
+TEST(LabelRefinement, TheColorizerHandsTheCutItsPartCuesOnlyWhenAsked) {
+  const Mesh m = test::height_field(40, 8, 10, 2, [](double x, double) { return -0.05 * std::exp(-std::pow((x - 6) / 0.5, 2)); });
+  ColorizerOptions o;
+  EXPECT_TRUE(Colorizer(m, o).cut_factors().empty());  // off by default
+  o.refinement.minima = 3;
+  const Colorizer c(m, o);
+  const std::vector<double>& f = c.cut_factors();
+  ASSERT_EQ(f.size(), c.topology().edges.size());
+  // Low at the groove's bottom line, about 1 far from it (flat: k_min is 0 up to rounding).
+  for (size_t e = 0; e < f.size(); ++e) {
+    const double x = 0.5 * (m.positions[c.topology().edges[e][0]].x() + m.positions[c.topology().edges[e][1]].x());
+    if (std::abs(x - 6) > 1.0) {
+      EXPECT_GT(f[e], 0.99) << "x " << x;
+    }
+  }
+  EXPECT_LT(*std::min_element(f.begin(), f.end()), 0.2);
 }

@@ -5,6 +5,7 @@
 // valley, so an edge across a large relative change of the SDF conducts less color.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "polychrome/mesh.h"
@@ -29,6 +30,14 @@ struct ShapeDiameterOptions {
   /// One-ring averaging passes over log SDF (ray noise), plus min(2 × the sampling stride, 40)
   /// when only a sample of the vertices casts rays (the steps between their patches).
   int smoothing_passes = 8;
+  /// Per-vertex SDF values supplied by the caller instead of casting rays on this mesh (null:
+  /// cast). The proxy path casts once at input resolution and hands the values to the proxy's
+  /// session (at the vertices it keeps) and to the full-resolution band's sub-meshes, so all three
+  /// see the same diameters (rays cast on a simplified proxy or on a band strip see another shape).
+  std::shared_ptr<const std::vector<double>> given;
+  /// The mean |Δ log SDF| the factors are normalized by; 0: the mean over this mesh's edges. The
+  /// band's sub-meshes take the input mesh's mean (a strip's own mean is not the shape's).
+  double given_mean = 0.0;
 };
 
 /// Per vertex: the SDF, the median length of the rays cast from the vertex into the shape (a
@@ -44,5 +53,9 @@ std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const
 /// strength is 0, every difference is 0, or the SDF is 0 somewhere on an edge).
 std::vector<double> shape_diameter_factors(const Topology& topo, const std::vector<double>& sdf,
                                            const ShapeDiameterOptions& options);
+
+/// The mean over the edges of |log sdf_i − log sdf_j| (0 where the SDF is 0 at an end): what
+/// shape_diameter_factors normalizes by when options.given_mean is 0.
+double shape_diameter_mean_difference(const Topology& topo, const std::vector<double>& sdf);
 
 }  // namespace polychrome

@@ -88,6 +88,9 @@ class Colorizer {
 
   // What the algorithm sees (for `polychrome analyze` and the app's overlays).
   const std::vector<double>& mean_curvature() const;   ///< #V H(v)
+  /// #E part cues multiplied into the cut's costs (RefinementOptions::minima, shape_diameter;
+  /// empty when both are 0): refine_face_labels' last argument wherever face labels are cut.
+  const std::vector<double>& cut_factors() const;
   const std::vector<double>& similarity() const;       ///< #E s_ij (Eq. 2)
   const std::vector<double>& penalty() const;          ///< #E P_ij (Eq. 7); zeros for Basic
   const std::vector<char>& valley_triangles() const;   ///< #T 1 where a valley passes (incl. feature lines)

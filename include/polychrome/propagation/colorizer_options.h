@@ -60,7 +60,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, shape_diameter, minima, refinement, valley_gates, solver, prefactor, progress.
+/// penalty_power, concavity, shape_diameter, minima, refinement (its part cues too), valley_gates, solver, prefactor, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").

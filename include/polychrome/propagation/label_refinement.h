@@ -40,6 +40,13 @@ struct RefinementOptions {
   /// most that far (with dot-sized strokes the margin alone marks most of the mesh fuzzy and an
   /// unbounded cut shrank a label to its stroke). 0: no bound (the margin alone).
   double reach = 0.05;
+  /// Part cues in the cut's costs (off at 0): the cost across mesh edge e is also multiplied by
+  /// the minima rule's factor of strength `minima` (minima_rule.h: cheap cuts at negative minima
+  /// of k_min, weak ones too) and the shape diameter's factor of strength `shape_diameter`
+  /// (shape_diameter.h: cheap cuts across fast changes of the local diameter). Inside the bounded
+  /// band they only move a border to a nearby cue; the propagation's weights are not touched.
+  double minima = 0.0;
+  double shape_diameter = 0.0;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
@@ -50,7 +57,10 @@ std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs
 /// Face labels after the cut: per pair of labels (a, b), the fuzzy faces whose two leading labels
 /// are a and b are relabeled by a minimum cut between the sure a faces and the sure b faces next
 /// to them. Faces of the band touching neither keep `face_labels`. #F in, #F out.
+/// `cut_factors`: #E factors multiplied into the cut costs (the part cues above, computed by the
+/// caller, who holds the curvature: Colorizer::cut_factors); empty: none.
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
-                                    const std::vector<int>& face_labels, const RefinementOptions& options);
+                                    const std::vector<int>& face_labels, const RefinementOptions& options,
+                                    const std::vector<double>& cut_factors = {});
 
 }  // namespace polychrome
