@@ -310,7 +310,8 @@ Register reg{{"colorize",
                 sub.add_option("--shape-diameter", a->shape_diameter,
                                "Strength of the shape-diameter term (Shapira et al. 2008): edges across a fast "
                                "relative change of the local diameter (limb/torso joints) conduct less color; "
-                               "0 (default) turns it off; 1 measured best (README, \"Quality, measured\")")
+                               "0.25 (default) measured best with the minima rule on both PSB sets; 0 turns it off "
+                               "(README, \"Quality, measured\")")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--shape-diameter-threshold", a->shape_diameter_threshold,
                                "Shape-diameter term: differences below this many times the mean difference over "

@@ -1,6 +1,7 @@
 // The shape diameter function on a thick cylinder joined to a thin one: the SDF is the local
 // diameter, and the edge factor is low across the joint only.
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include "polychrome/descriptors/shape_diameter.h"
 #include "polychrome/error.h"
 #include "polychrome/geometry/normals.h"
+#include "polychrome/propagation/colorizer.h"
 
 using namespace polychrome;
 
@@ -131,4 +133,33 @@ TEST(ShapeDiameter, RejectsBadInput) {
   o = {};
   o.strength = -1;
   EXPECT_THROW(shape_diameter_factors(t, std::vector<double>(m.positions.size(), 1.0), o), InputError);
+}
+
+TEST(ShapeDiameter, GivenValuesAndMeanReplaceTheRaysAndTheMeshsOwnMean) {
+  // The proxy path hands a session the input's diameters (given) and the band the input's mean
+  // difference (given_mean). Twice the mesh's own mean at strength S gives the factors of S / 2
+  // (threshold 0): exp(−S d / 2m) = sqrt(exp(−S d / m)).
+  const Mesh m = stepped_cylinder();
+  const Topology t = build_topology(m);
+  ShapeDiameterOptions o;
+  o.strength = 1.0;
+  const std::vector<double> sdf = shape_diameter(m, t, vertex_normals(m, t), o);
+  const double mean = shape_diameter_mean_difference(t, sdf);
+  ASSERT_GT(mean, 0.0);
+  const std::vector<double> own = shape_diameter_factors(t, sdf, o);
+  o.given_mean = 2 * mean;
+  const std::vector<double> halved = shape_diameter_factors(t, sdf, o);
+  for (size_t e = 0; e < own.size(); ++e) EXPECT_NEAR(halved[e], std::sqrt(own[e]), 1e-12) << e;
+  // A session given a constant diameter has no differences: its weights are those without the term.
+  ColorizerOptions with, without;
+  with.shape_diameter.strength = 1.0;
+  with.shape_diameter.given = std::make_shared<const std::vector<double>>(m.positions.size(), 2.0);
+  without.shape_diameter.strength = 0.0;
+  EXPECT_EQ(Colorizer(m, with).weights(Method::Full).edge, Colorizer(m, without).weights(Method::Full).edge);
+  // Cast on the mesh itself, the joint changes them.
+  with.shape_diameter.given = nullptr;
+  EXPECT_NE(Colorizer(m, with).weights(Method::Full).edge, Colorizer(m, without).weights(Method::Full).edge);
+  // A given vector of the wrong size is refused where it enters.
+  with.shape_diameter.given = std::make_shared<const std::vector<double>>(3, 2.0);
+  EXPECT_THROW(Colorizer(m, with), InputError);
 }

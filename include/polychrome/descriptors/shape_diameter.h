@@ -15,9 +15,10 @@ namespace polychrome {
 
 struct ShapeDiameterOptions {
   /// factor = exp(−strength · d_e / mean d), d_e = |Δ log SDF| across edge e (smoothed); 0 turns
-  /// the term off (every factor 1, no rays cast). 1 measured best on the PSB dev and sweep sets
-  /// (README, "Quality, measured"; it enters the geometric factor, which is squared).
-  double strength = 0.0;
+  /// the term off (every factor 1, no rays cast). On by default at 0.25 with the minima rule: PSB
+  /// dev 0.9331 → 0.9455, sweep 0.9152 → 0.9220 (0.5: 0.9478 / 0.9188; 1: 0.9446 / 0.9121; README,
+  /// "Quality, measured"; it enters the geometric factor, which is squared).
+  double strength = 0.25;
   /// factor = exp(−strength · max(0, d_e / mean d − threshold)): differences up to threshold ×
   /// the mean (ray noise, tapering parts) keep their full weight.
   double threshold = 0.0;

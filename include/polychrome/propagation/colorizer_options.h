@@ -39,7 +39,8 @@ struct ColorizerOptions {
   /// off by default (strength 0; measurements: README, "Quality, measured").
   ConcavityOptions concavity;
   /// Shape-diameter differences (Shapira et al. 2008) multiplied into the geometric weight
-  /// (shape_diameter.h); off by default: with it on, the proxy path disagrees with the full solve (tests/cli/proxy_test.cpp); strength 1 measured best (README, "Quality, measured").
+  /// (shape_diameter.h); on by default at strength 0.25 (README, "Quality, measured"). The proxy
+  /// path casts it once at input resolution for the proxy and the band (multires/proxy_colorizer).
   ShapeDiameterOptions shape_diameter;
   /// The minima rule (Hoffman & Richards): lower weights at negative minima of the smaller
   /// principal curvature (minima_rule.h); on by default (strength 1; measurements: README, "Quality, measured").
