@@ -291,8 +291,13 @@ void HttpServer::Impl::routes() {
              res.set_content(s.labels_json(), "application/json");
            }));
 
-  http.Get("/api/uncertainty", guarded([&s](const Request&, Response& res) {
-             res.set_content(s.uncertainty_json(), "application/json");
+  http.Get("/api/uncertainty", guarded([&s](const Request& req, Response& res) {
+             // ?vertices=1: each region lists its vertices (the robot user's hint stroke, scripts/psb-noc);
+             // ?per_label_pair=0: bands that meet form one region (label_margin.h).
+             auto flag = [&req](const char* name, bool dflt) {
+               return req.has_param(name) ? req.get_param_value(name) == "1" : dflt;
+             };
+             res.set_content(s.uncertainty_json(flag("vertices", false), flag("per_label_pair", true)), "application/json");
            }));
 
   http.Get(R"(/api/mesh\.(ply|glb|obj|off|3mf))", guarded([&s](const Request& req, Response& res) {

@@ -666,6 +666,9 @@ std::string Session::status_json() const {
                {"triangles", mesh_.num_triangles()}};
   j["method"] = method_name(im.method);
   j["version"] = im.version;
+  // The colors shown are an approximate answer (a change too large for an update); the exact
+  // ones follow as the next version once the idle thread has refactorized.
+  j["approximate"] = im.has_engine() && im.colored && im.engine().last_probabilities().approximate;
   // "preview": the proxy's answer is shown, the full-resolution one is being computed.
   j["resolution"] = im.full_resolution ? "full" : "preview";
   if (im.proxied) {
@@ -783,25 +786,34 @@ std::string Session::labels_json() const {
   return json{{"version", version}, {"labels", label_colors}, {"face_labels", *face_labels}}.dump();
 }
 
-std::string Session::uncertainty_json() const {
+std::string Session::uncertainty_json(bool with_vertices, bool per_label_pair) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   const Impl& im = *impl_;
   if (!im.has_engine()) throw NotReadyError("the mesh is still being preprocessed");
   json regions = json::array();
   std::vector<double> margin;
+  MarginOptions options;
+  options.per_label_pair = per_label_pair;
   if (!im.propagated_face_labels().empty()) {
-    const LabelMargin lm = label_margin(mesh_, im.input_topology(), im.probabilities());
+    const LabelMargin lm = label_margin(mesh_, im.input_topology(), im.probabilities(), options);
     margin = lm.margin;
-    for (const UncertainRegion& r : lm.regions)
-      regions.push_back({{"center", {r.center.x(), r.center.y(), r.center.z()}},
-                         {"vertex", r.center_vertex},
-                         {"radius", r.radius},
-                         {"area", r.area},
-                         {"min_margin", r.min_margin}});
+    auto color = [&im](int k) {
+      return k >= 0 && k < static_cast<int>(im.label_colors.size()) ? json(im.label_colors[k]) : json(nullptr);
+    };
+    for (const UncertainRegion& r : lm.regions) {
+      json g = {{"center", {r.center.x(), r.center.y(), r.center.z()}},
+                {"vertex", r.center_vertex},
+                {"radius", r.radius},
+                {"area", r.area},
+                {"min_margin", r.min_margin},
+                {"labels", {color(r.labels[0]), color(r.labels[1])}}};
+      if (with_vertices) g["vertices"] = r.vertices;
+      regions.push_back(std::move(g));
+    }
   }
   json m = json::array();
   for (double x : margin) m.push_back(std::isfinite(x) ? json(x) : json(nullptr));
-  return json{{"version", im.version}, {"margin", m}, {"regions", regions}}.dump();
+  return json{{"version", im.version}, {"threshold", options.threshold}, {"margin", m}, {"regions", regions}}.dump();
 }
 
 std::vector<int> Session::valley_triangles() const {

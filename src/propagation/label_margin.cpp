@@ -2,6 +2,7 @@
 #include "polychrome/propagation/label_margin.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -64,6 +65,19 @@ int deepest_vertex(const Mesh& mesh, const Topology& topo, const std::vector<int
   return best;
 }
 
+/// The two labels with the largest values at vertex v (the first leads; ties go to the lower id).
+std::array<int, 2> leading_labels(const LabelProbabilities& lp, size_t v) {
+  const int K = lp.num_labels;
+  std::array<int, 2> top{-1, -1};
+  double a = -INFINITY, b = -INFINITY;
+  for (int k = 0; k < K; ++k) {
+    const double x = lp.p[v * K + k];
+    if (x > a) b = a, top[1] = top[0], a = x, top[0] = k;
+    else if (x > b) b = x, top[1] = k;
+  }
+  return top;
+}
+
 }  // namespace
 
 std::vector<double> label_margins(const LabelProbabilities& lp) {
@@ -103,9 +117,19 @@ LabelMargin label_margin(const Mesh& mesh, const Topology& topo, const LabelProb
   double colored_area = 0;
   for (int v = 0; v < nv; ++v)
     if (std::isfinite(out.margin[v])) colored_area += area[v];
-  // Connected components of uncertain vertices (breadth first over the one-rings).
+  // Connected components of uncertain vertices (breadth first over the one-rings), per pair of
+  // leading labels unless options.per_label_pair is false.
   std::vector<char> uncertain(nv, 0);
   for (int v = 0; v < nv; ++v) uncertain[v] = std::isfinite(out.margin[v]) && out.margin[v] < options.threshold;
+  // Per uncertain vertex, its unordered pair of leading labels (a * K + b, a < b): with
+  // per_label_pair, two neighbours join a region only when their pairs are the same.
+  const int K = lp.num_labels;
+  std::vector<long long> pair(nv, -1);
+  for (int v = 0; v < nv; ++v)
+    if (uncertain[v]) {
+      const std::array<int, 2> top = leading_labels(lp, static_cast<size_t>(v));
+      pair[v] = options.per_label_pair ? static_cast<long long>(std::min(top[0], top[1])) * K + std::max(top[0], top[1]) : 0;
+    }
   std::vector<int> comp(nv, -1), queue;
   for (int seed = 0; seed < nv; ++seed) {
     if (!uncertain[seed] || comp[seed] >= 0) continue;
@@ -117,7 +141,7 @@ LabelMargin label_margin(const Mesh& mesh, const Topology& topo, const LabelProb
       r.vertices.push_back(v);
       for (int i = topo.ring_offset[v]; i < topo.ring_offset[v + 1]; ++i) {
         const int w = topo.ring_vertex[i];
-        if (uncertain[w] && comp[w] < 0) comp[w] = seed, queue.push_back(w);
+        if (uncertain[w] && comp[w] < 0 && pair[w] == pair[seed]) comp[w] = seed, queue.push_back(w);
       }
     }
     for (int v : r.vertices) {
@@ -127,6 +151,7 @@ LabelMargin label_margin(const Mesh& mesh, const Topology& topo, const LabelProb
     if (r.area < options.min_area_fraction * colored_area || !(r.area > 0)) continue;
     r.center_vertex = deepest_vertex(mesh, topo, r.vertices, comp, seed, area);
     r.center = mesh.positions[r.center_vertex];
+    r.labels = leading_labels(lp, static_cast<size_t>(r.center_vertex));
     for (int v : r.vertices) r.radius = std::max(r.radius, (mesh.positions[v] - r.center).norm());
     std::sort(r.vertices.begin(), r.vertices.end());
     out.regions.push_back(std::move(r));

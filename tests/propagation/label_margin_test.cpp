@@ -1,4 +1,8 @@
+#include <algorithm>
 #include <cmath>
+#include <set>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -22,7 +26,65 @@ LabelProbabilities strip_probabilities(const Mesh& m, double (*f)(double)) {
   return lp;
 }
 
+/// Three labels on the unit square, P_k ∝ exp(−|x − s_k| / 0.15) of the distance to a stroke
+/// point s_k: A = (0.15, 0.5) on the left, B = (0.85, 0.9) and C = (0.85, 0.1) on the right. The
+/// labels' borders are the bisectors: A|B and A|C run from a junction at about (0.5, 0.5) to the
+/// top and bottom edges, B|C is the short segment y = 0.5 from the junction to the right edge.
+LabelProbabilities three_points(const Mesh& m) {
+  const Vec3 s[3] = {{0.15, 0.5, 0}, {0.85, 0.9, 0}, {0.85, 0.1, 0}};
+  LabelProbabilities lp;
+  lp.num_labels = 3;
+  lp.colored.assign(m.num_vertices(), 1);
+  for (const Vec3& p : m.positions) {
+    double e[3], sum = 0;
+    for (int k = 0; k < 3; ++k) sum += e[k] = std::exp(-(p - s[k]).norm() / 0.15);
+    for (int k = 0; k < 3; ++k) lp.p.push_back(e[k] / sum);
+  }
+  return lp;
+}
+
 }  // namespace
+
+TEST(LabelMargin, EachRegionIsOneBorderBandAndTheLongestComesFirst) {
+  // The three borders' bands meet at the junction: as one connected set of uncertain vertices
+  // they are one region (per_label_pair false); per pair of leading labels they are three, each
+  // the band of one border, and the first (largest) is A|B or A|C, whose centre lies on its
+  // bisector: a stroke there lands on that border.
+  Mesh m = test::height_field(40, 40, 1.0, 1.0, [](double, double) { return 0.0; });
+  Topology t = build_topology(m);
+  const LabelProbabilities lp = three_points(m);
+  MarginOptions merged;
+  merged.per_label_pair = false;
+  const LabelMargin one = label_margin(m, t, lp, merged);
+  ASSERT_EQ(one.regions.size(), 1u) << "the three bands do not touch: the test could not tell";
+
+  const LabelMargin lm = label_margin(m, t, lp);
+  ASSERT_EQ(lm.regions.size(), 3u);
+  auto pair_of = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+  std::set<std::pair<int, int>> pairs;
+  size_t total = 0;
+  for (const UncertainRegion& r : lm.regions) {
+    const std::pair<int, int> pr = pair_of(r.labels[0], r.labels[1]);
+    pairs.insert(pr);
+    total += r.vertices.size();
+    for (int v : r.vertices) {  // every vertex's two leading labels are the region's pair
+      std::vector<int> order = {0, 1, 2};
+      std::sort(order.begin(), order.end(), [&](int a, int b) { return lp.p[3 * v + a] > lp.p[3 * v + b]; });
+      EXPECT_EQ(pair_of(order[0], order[1]), pr) << v;
+      EXPECT_LT(lm.margin[v], 0.2);
+    }
+  }
+  EXPECT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(total, one.regions[0].vertices.size());  // the same vertices, split by border
+  const UncertainRegion& first = lm.regions[0];
+  EXPECT_EQ(pair_of(first.labels[0], first.labels[1]).first, 0) << "the short B|C band came first";
+  EXPECT_GT(first.area, lm.regions[2].area);
+  EXPECT_EQ(pair_of(lm.regions[2].labels[0], lm.regions[2].labels[1]), std::make_pair(1, 2));
+  // Its centre: on its border (equidistant from A and its other stroke point), in the band.
+  const Vec3 a(0.15, 0.5, 0), other = first.labels[0] == 1 || first.labels[1] == 1 ? Vec3(0.85, 0.9, 0) : Vec3(0.85, 0.1, 0);
+  EXPECT_LT(std::abs((first.center - a).norm() - (first.center - other).norm()), 0.06) << first.center.transpose();
+  EXPECT_TRUE(std::binary_search(first.vertices.begin(), first.vertices.end(), first.center_vertex));
+}
 
 TEST(LabelMargin, StripWithTwoStrokesIsLeastSureInTheMiddle) {
   // Strokes at both ends of a strip of 20 quads, uniform weights: the propagated values ramp

@@ -1,6 +1,9 @@
 // GET /api/face-labels and GET /api/uncertainty end to end: what a robot user or the app's "scribble
 // here next" hint reads back after a PUT of the scribbles.
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -56,6 +59,23 @@ TEST(HttpLabels, FaceLabelsAndTheUncertainBandBetweenTwoStrokes) {
   EXPECT_LT(std::abs(center.normalized().dot(a)), 0.3) << g;  // on the band halfway
   EXPECT_LT(g["min_margin"].get<double>(), 0.2);
   EXPECT_GT(g["radius"].get<double>(), 0.0);
+  // The band lies between the two strokes' colors; the status says the answer is exact.
+  std::vector<std::string> between = g["labels"].get<std::vector<std::string>>();
+  std::sort(between.begin(), between.end());
+  EXPECT_EQ(between, (std::vector<std::string>{"#0000ff", "#ff0000"}));
+  EXPECT_FALSE(parse_body(c.Get("/api/status"))["approximate"].get<bool>());
+  EXPECT_EQ(u["threshold"].get<double>(), 0.2);
+  EXPECT_FALSE(g.contains("vertices"));
+
+  // ?vertices=1: the region's vertices, all uncertain, the centre among them, on the band.
+  json uv = parse_body(c.Get("/api/uncertainty?vertices=1"));
+  const std::vector<int> vs = uv["regions"][0]["vertices"].get<std::vector<int>>();
+  ASSERT_FALSE(vs.empty());
+  EXPECT_TRUE(std::find(vs.begin(), vs.end(), g["vertex"].get<int>()) != vs.end());
+  for (int v : vs) {
+    EXPECT_LT(uv["margin"][v].get<double>(), 0.2) << v;
+    EXPECT_LT(std::abs(m.positions[v].normalized().dot(a)), 0.75) << v;  // away from both strokes
+  }
 }
 
 TEST(HttpLabels, FaceLabelsAreTheCommandLinesAfterTheCut) {

@@ -2,6 +2,7 @@
 // between its two leading labels' propagated values) and the largest uncertain regions.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "polychrome/mesh.h"
@@ -18,6 +19,11 @@ struct MarginOptions {
   int max_regions = 8;
   /// Regions smaller than this share of the colored surface area are dropped.
   double min_area_fraction = 0.001;
+  /// A region is one border band: connected uncertain vertices whose two leading labels are the
+  /// same pair. false: every connected set of uncertain vertices is one region, so the bands of
+  /// several borders that meet (at a junction, or where a part is narrow) merge into one whose
+  /// centre lies on none of them.
+  bool per_label_pair = true;
 };
 
 /// One connected region of uncertain vertices.
@@ -29,6 +35,9 @@ struct UncertainRegion {
   Vec3 center = Vec3::Zero();  ///< that vertex's position (on the surface, inside the region)
   double radius = 0;      ///< largest distance from `center` to a vertex of the region
   double min_margin = 1;  ///< the smallest margin inside it
+  /// The two labels it lies between: the leading label at `center_vertex`, then the second
+  /// (with per_label_pair false, those of the centre vertex only).
+  std::array<int, 2> labels{-1, -1};
   std::vector<int> vertices;  ///< its vertices, sorted
 };
 
