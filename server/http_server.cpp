@@ -293,11 +293,11 @@ void HttpServer::Impl::routes() {
 
   http.Get("/api/uncertainty", guarded([&s](const Request& req, Response& res) {
              // ?vertices=1: each region lists its vertices (the robot user's hint stroke, scripts/psb-noc);
-             // ?per_label_pair=0: bands that meet form one region (label_margin.h).
+             // ?per_label_pair=1: one region per border band (label_margin.h; off by default).
              auto flag = [&req](const char* name, bool dflt) {
                return req.has_param(name) ? req.get_param_value(name) == "1" : dflt;
              };
-             res.set_content(s.uncertainty_json(flag("vertices", false), flag("per_label_pair", true)), "application/json");
+             res.set_content(s.uncertainty_json(flag("vertices", false), flag("per_label_pair", false)), "application/json");
            }));
 
   http.Get(R"(/api/mesh\.(ply|glb|obj|off|3mf))", guarded([&s](const Request& req, Response& res) {

@@ -129,11 +129,10 @@ class Session {
   /// {"version", "threshold", "margin": [#V margin or null], "regions": [{"center", "vertex",
   /// "radius", "area", "min_margin", "labels": [the two labels' colors, the leading one at the
   /// centre first]}]}: propagation/label_margin.h of the current propagation, largest region first
-  /// (empty without strokes); each region is one border band (the vertices whose two leading labels
-  /// are that pair). with_vertices: each region also lists its "vertices". NotReadyError while
-  /// preprocessing. per_label_pair false: MarginOptions::per_label_pair off (bands that meet merge;
-  /// the robot user's comparison, scripts/psb-noc --hint-regions merged).
-  std::string uncertainty_json(bool with_vertices = false, bool per_label_pair = true) const;
+  /// (empty without strokes). with_vertices: each region also lists its "vertices". NotReadyError while
+  /// preprocessing. per_label_pair: MarginOptions::per_label_pair (one region per border band;
+  /// the robot user's comparison, scripts/psb-noc --hint-regions bands).
+  std::string uncertainty_json(bool with_vertices = false, bool per_label_pair = false) const;
   /// The triangles a valley (or a hand-drawn feature line) passes through, sorted (NotReadyError).
   std::vector<int> valley_triangles() const;
   /// The colored mesh as "ply" | "glb" | "obj" | "off" bytes (write_mesh_to_string).

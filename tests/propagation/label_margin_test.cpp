@@ -47,18 +47,18 @@ LabelProbabilities three_points(const Mesh& m) {
 
 TEST(LabelMargin, EachRegionIsOneBorderBandAndTheLongestComesFirst) {
   // The three borders' bands meet at the junction: as one connected set of uncertain vertices
-  // they are one region (per_label_pair false); per pair of leading labels they are three, each
+  // they are one region (per_label_pair false, the default); per pair of leading labels they are three, each
   // the band of one border, and the first (largest) is A|B or A|C, whose centre lies on its
   // bisector: a stroke there lands on that border.
   Mesh m = test::height_field(40, 40, 1.0, 1.0, [](double, double) { return 0.0; });
   Topology t = build_topology(m);
   const LabelProbabilities lp = three_points(m);
-  MarginOptions merged;
-  merged.per_label_pair = false;
-  const LabelMargin one = label_margin(m, t, lp, merged);
+  const LabelMargin one = label_margin(m, t, lp);
   ASSERT_EQ(one.regions.size(), 1u) << "the three bands do not touch: the test could not tell";
 
-  const LabelMargin lm = label_margin(m, t, lp);
+  MarginOptions bands;
+  bands.per_label_pair = true;
+  const LabelMargin lm = label_margin(m, t, lp, bands);
   ASSERT_EQ(lm.regions.size(), 3u);
   auto pair_of = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
   std::set<std::pair<int, int>> pairs;

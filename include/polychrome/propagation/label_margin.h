@@ -19,11 +19,11 @@ struct MarginOptions {
   int max_regions = 8;
   /// Regions smaller than this share of the colored surface area are dropped.
   double min_area_fraction = 0.001;
-  /// A region is one border band: connected uncertain vertices whose two leading labels are the
-  /// same pair. false: every connected set of uncertain vertices is one region, so the bands of
-  /// several borders that meet (at a junction, or where a part is narrow) merge into one whose
-  /// centre lies on none of them.
-  bool per_label_pair = true;
+  /// true: a region is one border band, the connected uncertain vertices whose two leading labels
+  /// are the same pair. false (the default): every connected set of uncertain vertices is one
+  /// region, so the bands of borders that meet (at a junction, or where a part is narrow) merge.
+  /// The robot user's hint needed more strokes with the bands (README, "Strokes a user needs").
+  bool per_label_pair = false;
 };
 
 /// One connected region of uncertain vertices.
@@ -35,8 +35,8 @@ struct UncertainRegion {
   Vec3 center = Vec3::Zero();  ///< that vertex's position (on the surface, inside the region)
   double radius = 0;      ///< largest distance from `center` to a vertex of the region
   double min_margin = 1;  ///< the smallest margin inside it
-  /// The two labels it lies between: the leading label at `center_vertex`, then the second
-  /// (with per_label_pair false, those of the centre vertex only).
+  /// The two leading labels at `center_vertex` (the leading one first): with per_label_pair, the
+  /// two labels every vertex of the region lies between.
   std::array<int, 2> labels{-1, -1};
   std::vector<int> vertices;  ///< its vertices, sorted
 };
