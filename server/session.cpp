@@ -903,7 +903,6 @@ std::string Session::uncertainty_json(bool with_vertices, bool per_label_pair) c
   for (double x : margin) m.push_back(std::isfinite(x) ? json(x) : json(nullptr));
   return json{{"version", version}, {"threshold", options.threshold}, {"margin", m}, {"regions", regions}}.dump();
 }
-}
 
 std::vector<int> Session::valley_triangles() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
