@@ -114,6 +114,8 @@ struct Row {
   // A hand-drawn feature line: set_feature_triangles (field update, penalties, weights), the
   // largest difference of its field from a global re-solve, the next solve.
   double line = 0, line_field_err = -1, line_solve = 0;
+  // Their CPU time (user + system, all threads), and that of the refac column's solve.
+  double line_cpu = 0, line_solve_cpu = 0, refactor_cpu = 0;
   double cut = 0;  // label_refinement's cut of the 10-stroke solve's face labels
   // The preprocessing cache: file size, load time, the first solve after a cached start.
   double cache_mib = 0, load = 0, cached_solve = 0;
@@ -289,8 +291,10 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   if (updates_only) return r;
   // The feature line: the field updated locally, against a global solve of the same valleys.
   t0 = now();
+  double c1 = cpu_now();
   c.set_feature_triangles(line_triangles);
   r.line = now() - t0;
+  r.line_cpu = cpu_now() - c1;
   if (!huge_row) {  // a second field factorization beside the session's: not at these sizes
     const FeatureLineField global = feature_line_field(c.mesh(), c.topology(), c.valley_triangles(), opt.field);
     r.line_field_err = 0;
@@ -298,8 +302,10 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
       r.line_field_err = std::max(r.line_field_err, (global.field[v] - c.field()[v]).cwiseAbs().maxCoeff());
   }
   t0 = now();
+  c1 = cpu_now();
   Coloring sline = c.solve(c10);
   r.line_solve = now() - t0;
+  r.line_solve_cpu = cpu_now() - c1;
   session.reset();  // the peak memory is that of one session
   if (huge_row) {  // the mesh went into the session; a cached start at these sizes is not measured
     fs::remove(cache_file);
@@ -336,8 +342,10 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   opt.solver.incremental = false;
   Colorizer ref(mesh, opt);
   t0 = now();
+  const double c2 = cpu_now();
   Coloring f10 = ref.solve(c10);
   r.refactor = now() - t0;
+  r.refactor_cpu = cpu_now() - c2;
   r.err = std::max({max_color_diff(s10, f10), max_color_diff(s11, ref.solve(c11)), max_color_diff(s10b, ref.solve(c10b)),
                     max_color_diff(cached10, f10)});
   const Coloring f_erased = ref.solve(c_erased);
@@ -461,6 +469,10 @@ int main(int argc, char** argv) {
     std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms; rmbig: %d vertices erased, %s\n",
                 "", repeat, 1000 * r.add, 1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu, r.points_big,
                 r.rmbig_approx ? "approximate first answer" : "exact at once");
+    if (r.line > 0)
+      std::printf("%-16s line, lsolve: wall %.0f, %.0f ms, CPU %.0f, %.0f ms; refac: wall %.0f ms, CPU %.0f ms\n", "",
+                  1000 * r.line, 1000 * r.line_solve, 1000 * r.line_cpu, 1000 * r.line_solve_cpu,
+                  1000 * std::max(r.refactor, 0.0), 1000 * r.refactor_cpu);
     if (r.faces > 2000000)
       std::printf("%-16s resident MiB after each stage: mesh %.0f, curvature %.0f, descriptors %.0f, distances %.0f, "
                   "valleys %.0f, field %.0f, weights %.0f, factorization %.0f\n",

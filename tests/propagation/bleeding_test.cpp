@@ -119,3 +119,68 @@ TEST(Bleeding, HandDrawnFeatureLineSplitsAFlatRegion) {
   Coloring again = c.colorize(s);
   for (int v = 0; v < m.num_vertices(); ++v) EXPECT_EQ(again.vertex_labels[v], without.vertex_labels[v]);
 }
+
+TEST(Bleeding, AFeatureLineInTheServersSessionIsRespectedAndExact) {
+  // The server's session (approximate answers allowed, as server/session.cpp sets them, the cut
+  // off) after strokes and a rebase: a hand-drawn line at x = 2 moves the border there at once,
+  // and the answer (after the rebase the idle thread runs, should it be approximate) equals a
+  // from-scratch colorization with the line to 1e-9. By default (`colorize`, Python) the answer
+  // after a line is exact at once.
+  Mesh m = test::height_field(120, 60, kW, kH, [](double, double) { return 0.0; });
+  Scribbles s = red_left_blue_right();
+  FeatureLine line;
+  for (int k = 0; k <= 30; ++k) line.points.push_back(at(2.0, kH * k / 30.0));
+  ColorizerOptions server;
+  server.refinement.enabled = false;
+  server.solver.approximate_large_updates = true;
+  ColorizerOptions scratch;
+  scratch.prefactor = false;
+  scratch.solver.incremental = false;
+  Colorizer ref(m, scratch);
+  Coloring without = ref.colorize(s);
+  Scribbles with_line = s;
+  with_line.feature_lines.push_back(line);
+  const Coloring want = ref.colorize(with_line);
+  auto max_diff = [](const Coloring& x, const Coloring& y) {
+    double d = 0;
+    for (size_t v = 0; v < x.vertex_colors.size(); ++v)
+      d = std::max(d, (x.vertex_colors[v] - y.vertex_colors[v]).cwiseAbs().maxCoeff());
+    return d;
+  };
+  for (const ColorizerOptions& o : {server, ColorizerOptions{}}) {
+    const bool is_server = o.solver.approximate_large_updates;
+    SCOPED_TRACE(is_server ? "server session" : "defaults");
+    Colorizer c(m, o);
+    const Constraints k = scribble_constraints(c.mesh(), c.topology(), c.locator(), s);
+    c.solve(k);
+    c.rebase();
+    c.set_feature_triangles(feature_line_triangles(c.mesh(), c.topology(), c.locator(), with_line));
+    const Coloring first = c.solve(k);
+    if (!is_server) {
+      EXPECT_FALSE(first.approximate);
+    }
+    // The first answer respects the line: between it and the half-way border of the plate
+    // without it, blue; left of it, red.
+    int checked = 0;
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      const double x = m.positions[v].x();
+      if (x > 2.3 && x < 2.8) {
+        ++checked;
+        ASSERT_EQ(without.vertex_labels[v], 0) << "without the line, x < 3 is red's";
+        EXPECT_EQ(first.vertex_labels[v], 1) << "vertex " << v;
+      }
+      if (x < 1.7) {
+        EXPECT_EQ(first.vertex_labels[v], 0) << "vertex " << v;
+      }
+    }
+    EXPECT_GT(checked, 100);
+    if (first.approximate) {
+      EXPECT_GT(c.rebase(), 0.0);
+      const Coloring exact = c.solve(k);
+      EXPECT_FALSE(exact.approximate);
+      EXPECT_LT(max_diff(exact, want), 1e-9);
+    } else {
+      EXPECT_LT(max_diff(first, want), 1e-9);
+    }
+  }
+}
