@@ -105,6 +105,26 @@ struct Colorizer::Impl {
 
   void compute_geometric() {
     geometric.clear();
+    // Above 1M vertices the normals and the curvature are not kept once used, nor cached: the part
+    // cues recompute what they need of them here (the shape diameter casts along the normals after
+    // the descriptors freed them; a cached start has neither).
+    const size_t nv = mesh.num_vertices();
+    std::vector<Vec3> own_normals;
+    Curvature own_curvature;
+    auto cue_normals = [&]() -> const std::vector<Vec3>& {
+      if (normals.size() == nv) return normals;
+      if (own_normals.size() != nv) own_normals = vertex_normals(mesh, topo);
+      return own_normals;
+    };
+    auto cue_curvature = [&]() -> const Curvature& {
+      if (curvature.k1.size() == nv && curvature.d1.size() == nv) return curvature;
+      if (own_curvature.k1.size() != nv) {
+        CurvatureOptions co;
+        co.derivatives = false;
+        own_curvature = principal_curvatures(mesh, topo, cue_normals(), co);
+      }
+      return own_curvature;
+    };
     switch (options.weights.geometric) {
       case GeometricWeight::None:
         break;
@@ -132,7 +152,7 @@ struct Colorizer::Impl {
     if (sd.strength > 0 || (ro.enabled && ro.shape_diameter > 0)) {
       if (sd.given && sd.given->size() == size_t(mesh.num_vertices())) sdf = *sd.given;  // cast by the caller
       else if (sd.given) throw InputError(kWhere, "options.shape_diameter.given", std::to_string(sd.given->size()) + " values for " + std::to_string(mesh.num_vertices()) + " vertices");
-      else sdf = shape_diameter(mesh, topo, normals, sd);
+      else sdf = shape_diameter(mesh, topo, cue_normals(), sd);
     }
     if (sd.strength > 0) {  // Shapira et al.'s shape diameter: lower weights across fast changes of it
       const std::vector<double> f = shape_diameter_factors(topo, sdf, sd);
@@ -140,7 +160,7 @@ struct Colorizer::Impl {
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }
     if (options.minima.strength > 0) {  // the minima rule: weaker edges at negative minima of k_min
-      const std::vector<double> f = minima_factors(mesh, topo, curvature, options.minima);
+      const std::vector<double> f = minima_factors(mesh, topo, cue_curvature(), options.minima);
       if (geometric.empty()) geometric.assign(f.size(), 1.0);
       for (size_t e = 0; e < f.size(); ++e) geometric[e] *= f[e];
     }
@@ -149,7 +169,7 @@ struct Colorizer::Impl {
     if (ro.enabled && ro.minima > 0) {
       MinimaOptions mo;
       mo.strength = ro.minima;
-      cut_factors = minima_factors(mesh, topo, curvature, mo);
+      cut_factors = minima_factors(mesh, topo, cue_curvature(), mo);
     }
     if (ro.enabled && ro.shape_diameter > 0) {
       ShapeDiameterOptions so = sd;
