@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -69,12 +71,18 @@ std::vector<int> command_line_face_labels(const Mesh& m, const std::string& scri
   return Colorizer(m, ColorizerOptions{}).colorize(parse_scribbles(scribbles)).face_labels;  // colorize --face-labels
 }
 
-TEST(HttpLazyCut, OtherRequestsAreAnsweredWhileTheCutRunsAndItsLabelsKeepTheirVersion) {
-  Gate gate;
-  server::SessionOptions so;
+/// What both tests share: the sphere served with `so` (whose hook holds its work at `gate`),
+/// the first strokes put (version `v1`), `path` asked in another thread and held there; while it
+/// is held the colors are read and the second strokes put (version `v2`), both answered; then the
+/// hold is released. `held` is what the held request got; `after(client)` runs while the server
+/// still serves.
+struct HeldRequest {
+  json held;
+  long v1 = -1, v2 = -1;
+};
+void run_held_request(server::SessionOptions so, Gate& gate, const std::string& path, const std::string& first,
+                      const std::string& second, HeldRequest& out, const std::function<void(httplib::Client&)>& after) {
   so.mesh_name = "sphere";
-  so.before_face_label_cut = [&gate](long version) { gate.hold(version); };
-  const Mesh m = server_mesh();
   server::Session session(server_mesh(), Scribbles{}, so);
   session.start();
   ASSERT_TRUE(session.wait_ready(60));
@@ -89,19 +97,16 @@ TEST(HttpLazyCut, OtherRequestsAreAnsweredWhileTheCutRunsAndItsLabelsKeepTheirVe
     return c;
   };
   auto c = client();
-  const std::string first = two_strokes_json(m), second = quarter_strokes_json(m);
   auto put = c.Put("/api/scribbles", first, "application/json");
   ASSERT_EQ(put->status, 200) << put->body;
-  const long v1 = parse_body(put)["version"].get<long>();
+  out.v1 = parse_body(put)["version"].get<long>();
 
-  // A client asks for the face labels; the cut starts and is held.
-  json held;
   std::thread asker([&] {
     auto a = client();
-    auto r = a.Get("/api/face-labels");
-    if (r && r->status == 200) held = parse_body(r);
+    auto r = a.Get(path);
+    if (r && r->status == 200) out.held = parse_body(r);
   });
-  struct Finally {  // a failed assertion still releases the cut and joins the asker
+  struct Finally {  // a failed assertion still releases the hold and joins the asker
     Gate& gate;
     std::thread& asker;
     ~Finally() {
@@ -110,37 +115,49 @@ TEST(HttpLazyCut, OtherRequestsAreAnsweredWhileTheCutRunsAndItsLabelsKeepTheirVe
     }
   } finally{gate, asker};
   ASSERT_TRUE(gate.wait_for_cuts(1));
-  EXPECT_EQ(gate.cut_versions[0], v1);
+  EXPECT_EQ(gate.cut_versions[0], out.v1);
   // Meanwhile: the colors are read and a new stroke set is put, both answered.
   auto colors = c.Get("/api/colors");
   ASSERT_TRUE(colors);
   EXPECT_EQ(colors->status, 200);
-  EXPECT_EQ(colors->get_header_value("X-Polychrome-Version"), std::to_string(v1));
+  EXPECT_EQ(colors->get_header_value("X-Polychrome-Version"), std::to_string(out.v1));
   auto put2 = c.Put("/api/scribbles", second, "application/json");
   ASSERT_TRUE(put2);
   ASSERT_EQ(put2->status, 200) << put2->body;
-  const long v2 = parse_body(put2)["version"].get<long>();
-  EXPECT_GT(v2, v1);
+  out.v2 = parse_body(put2)["version"].get<long>();
+  EXPECT_GT(out.v2, out.v1);
   gate.release();
   asker.join();
-  EXPECT_FALSE(gate.timed_out) << "the other requests waited for the cut";
+  EXPECT_FALSE(gate.timed_out) << "the other requests waited for " << path;
+  after(c);
+  http.stop();
+}
 
-  // The held answer is version 1's, equal to the command line's labels for the first strokes.
+TEST(HttpLazyCut, OtherRequestsAreAnsweredWhileTheCutRunsAndItsLabelsKeepTheirVersion) {
+  Gate gate;
+  server::SessionOptions so;
+  so.before_face_label_cut = [&gate](long version) { gate.hold(version); };
+  const Mesh m = server_mesh();
+  const std::string first = two_strokes_json(m), second = quarter_strokes_json(m);
   const std::vector<int> cli1 = command_line_face_labels(m, first), cli2 = command_line_face_labels(m, second);
   ASSERT_NE(cli1, cli2) << "both stroke sets give the same labels: the test could not tell them apart";
-  ASSERT_FALSE(held.is_null()) << "the held face-labels request failed";
-  EXPECT_EQ(held["version"].get<long>(), v1);
-  EXPECT_EQ(held["face_labels"].get<std::vector<int>>(), cli1);
-  // Asked again, the labels are version 2's (a new cut, not the one that finished late).
-  const json now = parse_body(c.Get("/api/face-labels"));
-  EXPECT_EQ(now["version"].get<long>(), v2);
-  EXPECT_EQ(now["face_labels"].get<std::vector<int>>(), cli2);
-  ASSERT_EQ(gate.cut_versions.size(), 2u);
-  EXPECT_EQ(gate.cut_versions[1], v2);
-  // A third request for the same version reuses that cut.
-  EXPECT_EQ(parse_body(c.Get("/api/face-labels"))["face_labels"].get<std::vector<int>>(), cli2);
-  EXPECT_EQ(gate.cut_versions.size(), 2u);
-  http.stop();
+  HeldRequest r;
+  run_held_request(so, gate, "/api/face-labels", first, second, r, [&](httplib::Client& c) {
+    // The held answer is version 1's, equal to the command line's labels for the first strokes.
+    ASSERT_FALSE(r.held.is_null()) << "the held face-labels request failed";
+    EXPECT_EQ(r.held["version"].get<long>(), r.v1);
+    EXPECT_EQ(r.held["face_labels"].get<std::vector<int>>(), cli1);
+    // Asked again, the labels are version 2's (a new cut, not the one that finished late).
+    const json now = parse_body(c.Get("/api/face-labels"));
+    EXPECT_EQ(now["version"].get<long>(), r.v2);
+    EXPECT_EQ(now["face_labels"].get<std::vector<int>>(), cli2);
+    ASSERT_EQ(gate.cut_versions.size(), 2u);
+    EXPECT_EQ(gate.cut_versions[1], r.v2);
+    // A third request for the same version reuses that cut.
+    EXPECT_EQ(parse_body(c.Get("/api/face-labels"))["face_labels"].get<std::vector<int>>(), cli2);
+    EXPECT_EQ(gate.cut_versions.size(), 2u);
+  });
+  ASSERT_GE(r.v2, 0) << "the requests did not get through";
 }
 
 /// label_margins of what `colorize` propagates for `scribbles` (before the cut, which the
@@ -166,73 +183,27 @@ double margin_difference(const json& served, const std::vector<double>& want) {
 TEST(HttpLazyCut, TheUncertaintyIsComputedOutsideTheLockForTheVersionAsked) {
   Gate gate;
   server::SessionOptions so;
-  so.mesh_name = "sphere";
   so.before_uncertainty = [&gate](long version) { gate.hold(version); };
   const Mesh m = server_mesh();
-  server::Session session(server_mesh(), Scribbles{}, so);
-  session.start();
-  ASSERT_TRUE(session.wait_ready(60));
-  server::HttpOptions ho;
-  ho.port = 0;
-  ho.web_dir = temp_dir();
-  server::HttpServer http(session, ho);
-  http.start();
-  auto client = [&] {
-    httplib::Client c("127.0.0.1", http.port());
-    c.set_read_timeout(120, 0);
-    return c;
-  };
-  auto c = client();
   const std::string first = two_strokes_json(m), second = quarter_strokes_json(m);
-  auto put = c.Put("/api/scribbles", first, "application/json");
-  ASSERT_EQ(put->status, 200) << put->body;
-  const long v1 = parse_body(put)["version"].get<long>();
-
-  json held;
-  std::thread asker([&] {
-    auto a = client();
-    auto r = a.Get("/api/uncertainty");
-    if (r && r->status == 200) held = parse_body(r);
-  });
-  struct Finally {
-    Gate& gate;
-    std::thread& asker;
-    ~Finally() {
-      gate.release();
-      if (asker.joinable()) asker.join();
-    }
-  } finally{gate, asker};
-  ASSERT_TRUE(gate.wait_for_cuts(1));
-  EXPECT_EQ(gate.cut_versions[0], v1);
-  // While the margins are held: the colors are read and new strokes are put and answered.
-  auto colors = c.Get("/api/colors");
-  ASSERT_TRUE(colors);
-  EXPECT_EQ(colors->status, 200);
-  EXPECT_EQ(colors->get_header_value("X-Polychrome-Version"), std::to_string(v1));
-  auto put2 = c.Put("/api/scribbles", second, "application/json");
-  ASSERT_TRUE(put2);
-  ASSERT_EQ(put2->status, 200) << put2->body;
-  const long v2 = parse_body(put2)["version"].get<long>();
-  EXPECT_GT(v2, v1);
-  gate.release();
-  asker.join();
-  EXPECT_FALSE(gate.timed_out) << "the other requests waited for the margins";
-
-  // The held answer is version 1's margins, those of the command line's propagation of the first strokes.
+  // Version 1's margins are those of the command line's propagation of the first strokes.
   const std::vector<double> cli1 = command_line_margins(m, first), cli2 = command_line_margins(m, second);
   ASSERT_EQ(cli1.size(), cli2.size());
   double apart = 0;
   for (size_t v = 0; v < cli1.size(); ++v) apart = std::max(apart, std::abs(cli1[v] - cli2[v]));
   ASSERT_GT(apart, 0.1) << "both stroke sets give the same margins: the test could not tell them apart";
-  ASSERT_FALSE(held.is_null()) << "the held uncertainty request failed";
-  EXPECT_EQ(held["version"].get<long>(), v1);
-  EXPECT_LT(margin_difference(held["margin"], cli1), 1e-6);
-  ASSERT_FALSE(held["regions"].empty());
-  // Asked again: version 2's.
-  const json now = parse_body(c.Get("/api/uncertainty"));
-  EXPECT_EQ(now["version"].get<long>(), v2);
-  EXPECT_LT(margin_difference(now["margin"], cli2), 1e-6);
-  http.stop();
+  HeldRequest r;
+  run_held_request(so, gate, "/api/uncertainty", first, second, r, [&](httplib::Client& c) {
+    ASSERT_FALSE(r.held.is_null()) << "the held uncertainty request failed";
+    EXPECT_EQ(r.held["version"].get<long>(), r.v1);
+    EXPECT_LT(margin_difference(r.held["margin"], cli1), 1e-6);
+    ASSERT_FALSE(r.held["regions"].empty());
+    // Asked again: version 2's.
+    const json now = parse_body(c.Get("/api/uncertainty"));
+    EXPECT_EQ(now["version"].get<long>(), r.v2);
+    EXPECT_LT(margin_difference(now["margin"], cli2), 1e-6);
+  });
+  ASSERT_GE(r.v2, 0) << "the requests did not get through";
 }
 
 }  // namespace
