@@ -42,12 +42,6 @@ namespace polychrome {
 namespace {
 
 constexpr const char* kWhere = "propagation/colorizer";
-/// Above this many vertices the field's solver (cotangent Laplacian, analysis and a factor as
-/// large as the propagation system's: ~2.5 GiB at 3.2M vertices) is dropped once the field is
-/// computed and rebuilt, with the propagation system's order, when feature lines change: the
-/// two factors are then never resident together (README, "Speed, measured").
-constexpr int kKeepFieldSolverVertices = 1000000;
-
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -92,6 +86,10 @@ struct Colorizer::Impl {
     if (options.progress) options.progress(stage, f);
   }
 
+  /// Above options.lean_above_vertices the normals, the curvature and the field's solver are not
+  /// kept once used (colorizer_options.h).
+  bool lean() const { return mesh.num_vertices() > options.lean_above_vertices; }
+
   /// Runs f as a preprocessing stage: reports progress 0 and 1 under `stage` (none when null)
   /// and returns the seconds it took.
   template <class F>
@@ -105,7 +103,7 @@ struct Colorizer::Impl {
 
   void compute_geometric() {
     geometric.clear();
-    // Above 1M vertices the normals and the curvature are not kept once used, nor cached: the part
+    // Above options.lean_above_vertices (1M) the normals and the curvature are not kept once used, nor cached: the part
     // cues recompute what they need of them here (the shape diameter casts along the normals after
     // the descriptors freed them; a cached start has neither).
     const size_t nv = mesh.num_vertices();
@@ -208,12 +206,12 @@ struct Colorizer::Impl {
       if (!field_solver) {
         // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
         std::vector<int> order = propagator ? propagator->ordering() : std::vector<int>{};
-        // Above 1M vertices (the solver was dropped after the preprocessing's field): the full
+        // In a lean state (the solver was dropped after the preprocessing's field): the full
         // method's propagator holds a factor as large as the field's, stale once the field changes
         // (the weights change with it, so the next solve refactorizes anyway). It leaves before the
         // field's solver is rebuilt, so the two factors are never resident together; a new one with
         // the same order (no ordering step) comes back below.
-        if (propagator && active == Method::Full && mesh.num_vertices() > kKeepFieldSolverVertices) {
+        if (propagator && active == Method::Full && lean()) {
           propagator.reset();
           dropped_order = order;
         }
@@ -223,7 +221,7 @@ struct Colorizer::Impl {
       // A hand-drawn line after preprocessing: an update of the field's factorization (exact), unless
       // every solve is to refactorize.
       field = field_solver->solve(valleys, options.solver.incremental).field;
-      if (mesh.num_vertices() > kKeepFieldSolverVertices) field_solver.reset();
+      if (lean()) field_solver.reset();
       if (!dropped_order.empty()) {  // the symbolic analysis only: its numeric memory comes with the next solve
         PropagationOptions po = options.solver;
         po.ordering = FillOrdering::Given;
@@ -247,10 +245,10 @@ struct Colorizer::Impl {
                                                                        [this](double f) { progress("valleys", f); })
                                          : std::vector<char>(mesh.num_triangles(), 0);
     });
-    // Above 1M vertices the curvature (k1, k2, d1, d2 and derivatives: 96 bytes per vertex, 0.3 GiB
+    // In a lean state (above 1M vertices) the curvature (k1, k2, d1, d2 and derivatives: 96 bytes per vertex, 0.3 GiB
     // at 3.2M vertices) has done its work once the valleys are known, and leaves before the
     // field's factorization, the preprocessing's largest step (the cache then stores it empty).
-    if (mesh.num_vertices() > kKeepFieldSolverVertices) curvature = {};
+    if (lean()) curvature = {};
     if (before_field) before_field();
     compute_field_and_penalties();
     timings.weights += timed(nullptr, [&] { compute_full_weights(); });
@@ -388,7 +386,7 @@ struct Colorizer::Impl {
     });
     // The normals served the descriptors only (the valleys use the curvature's frames): above 1M
     // vertices they are not kept (77 MB at 3.2M vertices).
-    if (mesh.num_vertices() > kKeepFieldSolverVertices) normals = {};
+    if (lean()) normals = {};
   }
 
   void compute_basic_weights() {

@@ -366,6 +366,51 @@ TEST(Colorizer, SavedPreprocessedStateGivesTheSameColors) {
   EXPECT_THROW(Colorizer::load_preprocessed(m, s4, spin2), InputError);
 }
 
+TEST(Colorizer, ALeanStateGivesTheColorsOfAFullOne) {
+  // Above ColorizerOptions::lean_above_vertices (1M) the normals, the curvature and the field's
+  // solver are freed once used and recomputed where needed (the part cues, a feature line, a
+  // cached start). Lowered to 0, a small mesh takes that path: every answer must be the one of a
+  // state that keeps everything, and the saved lean state must lack the normals and curvature.
+  Mesh m = bumpy_sphere(3);
+  ColorizerOptions keep, lean;  // full method with the default part cues (shape diameter, minima rule)
+  lean.lean_above_vertices = 0;
+  ASSERT_GT(keep.shape_diameter.strength, 0.0);
+  ASSERT_GT(keep.minima.strength, 0.0);
+  Colorizer a(m, keep), b(m, lean);
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {300, 301}));
+  auto max_diff = [&](const Coloring& x, const Coloring& y) {
+    double d = 0;
+    for (int v = 0; v < m.num_vertices(); ++v) d = std::max(d, (x.vertex_colors[v] - y.vertex_colors[v]).cwiseAbs().maxCoeff());
+    return d;
+  };
+  EXPECT_EQ(a.weights(Method::Full).edge, b.weights(Method::Full).edge);
+  EXPECT_LT(max_diff(a.solve(constraints_of(a, s)), b.solve(constraints_of(b, s))), 1e-12);
+  std::stringstream kept, leaned;
+  a.save_preprocessed(kept);
+  b.save_preprocessed(leaned);
+  // normals (24 B) and k1, k2, d1, d2, dcurv (96 B) per vertex are not in the lean state
+  EXPECT_GE(kept.str().size(), leaned.str().size() + 120 * size_t(m.num_vertices()));
+  // A hand-drawn feature line: the lean state rebuilds the field's solver it dropped.
+  const std::vector<int> line = {10, 11, 12, 40, 41};
+  a.set_feature_triangles(line);
+  b.set_feature_triangles(line);
+  EXPECT_EQ(a.field(), b.field());
+  EXPECT_EQ(a.penalty(), b.penalty());
+  const Coloring after_line = a.solve(constraints_of(a, s));
+  EXPECT_LT(max_diff(after_line, b.solve(constraints_of(b, s))), 1e-9);
+  // A cached start of the lean state (no normals, no curvature saved): the part cues recompute them.
+  Colorizer c = Colorizer::load_preprocessed(m, leaned, lean);
+  Colorizer fresh(m, keep);
+  EXPECT_EQ(c.weights(Method::Full).edge, fresh.weights(Method::Full).edge);
+  EXPECT_LT(max_diff(c.solve(constraints_of(c, s)), fresh.solve(constraints_of(fresh, s))), 1e-9);
+  // The lean option is checked where it enters.
+  ColorizerOptions bad;
+  bad.lean_above_vertices = -1;
+  EXPECT_THROW(Colorizer(m, bad), InputError);
+}
+
 TEST(Colorizer, RejectsMeaninglessOptions) {
   Mesh m = test::icosphere(1);
   ColorizerOptions o;

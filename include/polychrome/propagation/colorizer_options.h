@@ -54,6 +54,13 @@ struct ColorizerOptions {
   /// Factorize the propagation system at the end of preprocessing (LabelPropagator::prefactor):
   /// the first solve is then an update instead of a factorization.
   bool prefactor = true;
+  /// Above this many vertices the state is lean: the normals and the curvature are freed once
+  /// used (and not cached; the part cues recompute them), and the field's solver (a factor as large
+  /// as the propagation system's, ~2.5 GiB at 3.2M vertices) is dropped once the field is computed
+  /// and rebuilt, with the propagation system's order, when feature lines change, so that the two
+  /// factors are never resident together (README, "Speed, measured"). The results do not depend on
+  /// it (tests lower it to run the lean path on small meshes).
+  int lean_above_vertices = 1000000;
   ProgressCallback progress;        ///< optional; called during preprocessing
 };
 
@@ -61,7 +68,8 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, shape_diameter, minima, refinement (its part cues too), valley_gates, solver, prefactor, progress.
+/// penalty_power, concavity, shape_diameter, minima, refinement (its part cues too), valley_gates, solver, prefactor,
+/// lean_above_vertices, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").
