@@ -64,6 +64,26 @@ double peak_rss_mib() {
   return ru.ru_maxrss / 1024.0;
 }
 
+/// Resets the kernel's high-water mark of this process's resident set (Linux ≥ 4.0); false if it cannot.
+bool reset_peak_rss() {
+  FILE* f = std::fopen("/proc/self/clear_refs", "w");
+  if (!f) return false;
+  const bool ok = std::fputs("5", f) >= 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+/// The resident set's high-water mark since the last reset_peak_rss() (VmHWM), MiB; −1 if unknown.
+double hwm_mib() {
+  double kib = -1;
+  if (FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmHWM: %lf kB", &kib) == 1) break;
+    std::fclose(f);
+  }
+  return kib < 0 ? -1 : kib / 1024.0;
+}
+
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 /// 1 → 4 midpoint subdivision of the triangulation (positions of new vertices on the edges).
@@ -117,8 +137,9 @@ struct Row {
   // Their CPU time (user + system, all threads), and that of the refac column's solve.
   double line_cpu = 0, line_solve_cpu = 0, refactor_cpu = 0;
   double cut = 0;  // label_refinement's cut of the 10-stroke solve's face labels
-  // The preprocessing cache: file size, load time, the first solve after a cached start.
-  double cache_mib = 0, load = 0, cached_solve = 0;
+  // The preprocessing cache: file size, load time, the first solve after a cached start, the
+  // cached start's peak resident set (−1: not measured) and the process's peak before it.
+  double cache_mib = 0, load = 0, cached_solve = 0, cached_peak_mib = -1, peak_before_cached_mib = 0;
   // 10 strokes of 60 vertices as a first solve: the first answer, the exact result (rebase + the
   // same solve), the first answer's distance to the exact colors (1/255 of the max err).
   double solve60 = 0, exact60 = 0, approx_err = -1;
@@ -334,9 +355,15 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
     fs::remove(cache_file);
     return r;
   }
-  // A cached start: the state loaded from the file, then the first solve.
+  // A cached start: the state loaded from the file, then the first solve. Its peak: the heap
+  // trimmed back to what is live (the mesh, the bench's strokes and colorings: what a cached start
+  // holds besides its session, ~the mesh) and the kernel's high-water mark reset before it; the
+  // row's peak keeps the earlier one (peak_before_cached_mib).
   Coloring cached10, first60, exact60;
   {
+    r.peak_before_cached_mib = peak_rss_mib();
+    malloc_trim(0);
+    const bool peak_reset = reset_peak_rss();
     t0 = now();
     std::ifstream in(cache_file, std::ios::binary);
     Colorizer b = Colorizer::load_preprocessed(mesh, in, opt);
@@ -344,6 +371,7 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
     t0 = now();
     cached10 = b.solve(c10);
     r.cached_solve = now() - t0;
+    if (peak_reset) r.cached_peak_mib = hwm_mib();
   }
   {
     std::ifstream in(cache_file, std::ios::binary);
@@ -431,14 +459,14 @@ int main(int argc, char** argv) {
       {"nefertiti-x4", "nefertiti.obj", 1, 399752},  {"nefertiti-x16", "nefertiti.obj", 2, 1599008},
       {"nefertiti-x64", "nefertiti.obj", 3, 6396032}, {"nefertiti-x256", "nefertiti.obj", 4, 25584128, true}};
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s %6s | %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
               "mesh", "faces", "verts", "curv", "desc", "dist", "valley", "field", "weight", "factor", "prep", "/face", "cpu", "/face",
               "solve", "refac", "add", "undo", "rm", "cut", "10x60", "exact", "~err", "line", "fielderr", "lsolve", "cache", "load",
-              "csolve", "rmbig", "rexact", "~err", "max err", "prepeak", "peak", "paper", "paper", "paper");
+              "csolve", "cpeak", "rmbig", "rexact", "~err", "max err", "prepeak", "peak", "paper", "paper", "paper");
   std::printf("%-16s %9s %8s | %6s %6s %6s %6s %6s %6s %6s | %6s %5s %6s %5s | %6s %6s | %6s %6s %6s %6s | %6s %6s %6s | %6s %7s %6s "
-              "| %6s %6s %6s | %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
+              "| %6s %6s %6s %6s | %6s %6s %6s | %7s | %8s %8s | %5s %5s %5s\n",
               "", "", "", "s", "s", "s", "s", "s", "s", "s", "s", "us", "s", "us", "s", "s", "ms", "ms", "ms", "ms", "s", "s", "(1/255)",
-              "ms", "", "s", "MiB", "s", "s", "s", "s", "(1/255)", "(1/255)", "MiB", "MiB", "prep", "solve", "add");
+              "ms", "", "s", "MiB", "s", "s", "MiB", "s", "s", "(1/255)", "(1/255)", "MiB", "MiB", "prep", "solve", "add");
   for (const Case& k : cases) {
     if (k.approx_faces > max_faces && !(k.huge && huge)) continue;
     if (k.huge && !huge) continue;
@@ -470,20 +498,21 @@ int main(int argc, char** argv) {
       std::printf("%-16s failed\n", k.name.c_str());
       continue;
     }
-    r.peak_mib = ru.ru_maxrss / 1024.0;
+    r.peak_mib = std::max(ru.ru_maxrss / 1024.0, r.peak_before_cached_mib);  // the reset lowered the kernel's
     const std::string refac = r.refactor < 0 ? "-" : fmt::format("{:.3f}", r.refactor);
     const std::string err = r.err < 0 ? "-" : fmt::format("{:.2f}", 255 * r.err);
     const std::string approx_err = r.approx_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.approx_err);
     const std::string field_err = r.line_field_err < 0 ? "-" : fmt::format("{:.0e}", r.line_field_err);
     const std::string rmbig_err = r.rmbig_err < 0 ? "-" : fmt::format("{:.1f}", 255 * r.rmbig_err);
+    const std::string cpeak = r.cached_peak_mib < 0 ? "-" : fmt::format("{:.0f}", r.cached_peak_mib);
     std::printf(
         "%-16s %9d %8d | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f | %6.2f %5.1f %6.1f %5.1f | %6.3f %6s | %6.1f %6.1f %6.1f %6.0f | "
-        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f | %6.3f %6.3f %6s | %7s | %8.0f %8.0f | %5s %5s %5s\n",
+        "%6.3f %6.3f %6s | %6.0f %7s %6.3f | %6.0f %6.3f %6.3f %6s | %6.3f %6.3f %6s | %7s | %8.0f %8.0f | %5s %5s %5s\n",
         k.name.c_str(), r.faces, r.vertices, r.t.curvature, r.t.descriptors, r.t.distances, r.t.valleys, r.t.field,
         r.t.weights, r.t.factor, r.preprocess, 1e6 * r.preprocess / r.faces, r.preprocess_cpu,
         1e6 * r.preprocess_cpu / r.faces, r.solve, refac.c_str(), 1000 * r.add,
         1000 * r.undo, 1000 * r.remove, 1000 * r.cut, r.solve60, r.exact60, approx_err.c_str(), 1000 * r.line, field_err.c_str(),
-        r.line_solve, r.cache_mib, r.load, r.cached_solve, r.rmbig, r.rmbig_exact, rmbig_err.c_str(), err.c_str(), r.preprocess_peak_mib, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
+        r.line_solve, r.cache_mib, r.load, r.cached_solve, cpeak.c_str(), r.rmbig, r.rmbig_exact, rmbig_err.c_str(), err.c_str(), r.preprocess_peak_mib, r.peak_mib, paper_ratio(r.faces, r.preprocess, true).c_str(),
         paper_ratio(r.faces, r.solve, false).c_str(), paper_ratio(r.faces, r.add, false).c_str());
     std::printf("%-16s cpu s of each stage: curvature %.1f, descriptors %.1f, distances %.1f, valleys %.1f, field %.1f, "
                 "weights %.1f, factorization %.1f, analysis wait %.1f\n",
@@ -514,7 +543,8 @@ int main(int argc, char** argv) {
       "strokes of 60 vertices (beyond an update: an approximate answer, ~err from the exact colors), exact: when its exact\n"
       "result is there (rebase, as the server's idle thread does). line: a hand-drawn feature line (field updated from\n"
       "its factorization, penalties, weights), fielderr: its field's largest difference from a global re-solve, lsolve:\n"
-      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve. rmbig: a\n"
+      "the next solve. cache: the preprocessing cache's file, load: a cached start, csolve: its first solve, cpeak: their\n"
+      "peak resident set (the bench's own live memory included: the mesh, its strokes and colorings). rmbig: a\n"
       "700-vertex stroke erased (after a rebase at it and one small stroke), the first answer; rexact: its exact\n"
       "result (rebase); ~err: the first answer's distance to it. prepeak: the peak resident set of the process when\n"
       "preprocessing ended, peak: that of the whole row (session, cache file, its reloads and the from-scratch\n"

@@ -20,11 +20,6 @@ constexpr double kRelaxZeros[3] = {0.9, 0.3, 0.1};
 constexpr int kTightRelaxColumns = 1000000;
 constexpr size_t kTightRelaxColumnCounts[3] = {4, 16, 48};
 constexpr double kTightRelaxZeros[3] = {0.8, 0.1, 0.05};
-/// A factor whose numeric values take at most this many bytes gets them at the analysis (in the
-/// caller's background thread, overlapping other work); a larger one at its first factorize(),
-/// so that two large factors analyzed side by side (the field's and the propagation system's)
-/// are not both resident before either is needed (README, "Speed, measured": 6.4M faces).
-constexpr size_t kReserveAtAnalysisBytes = size_t(768) << 20;
 
 }  // namespace
 
@@ -48,7 +43,8 @@ CholmodContext::CholmodContext() {
 CholmodContext::~CholmodContext() { cholmod_finish(&cc_); }
 
 SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const std::vector<int>& col_rows,
-                               Ordering ordering, const std::vector<int>& permutation, std::string where)
+                               Ordering ordering, const std::vector<int>& permutation, std::string where,
+                               size_t reserve_at_analysis_bytes)
     : where_(std::move(where)), n_(n) {
   cholmod_common* cc = context_.get();
   if (n > kTightRelaxColumns)
@@ -77,7 +73,7 @@ SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const s
   const int* perm = static_cast<const int*>(factor_->Perm);
   for (int k = 0; k < n; ++k) iperm_[perm[k]] = k;
   numeric_bytes_ = factor_->xsize * sizeof(double);
-  if (numeric_bytes_ <= kReserveAtAnalysisBytes) reserve_numeric();
+  if (numeric_bytes_ <= reserve_at_analysis_bytes) reserve_numeric();
 }
 
 void SparseCholesky::reserve_numeric(bool touch) {
@@ -143,9 +139,16 @@ void SparseCholesky::factorize_with(const char* system, bool parallel) {
 }
 
 bool SparseCholesky::set_factor_values(const double* x, size_t count, size_t nsuper) {
-  if (!factor_->x || count != factor_->xsize || nsuper != factor_->nsuper || !factor_->is_super || !factor_->is_ll)
-    return false;
-  std::memcpy(factor_->x, x, count * sizeof(double));
+  return fill_factor_values(count, nsuper, [x, count](double* dst) { std::memcpy(dst, x, count * sizeof(double)); });
+}
+
+bool SparseCholesky::fill_factor_values(size_t count, size_t nsuper, const std::function<void(double*)>& fill) {
+  // The analysis fixes the supernodal layout (xsize, nsuper) before any numeric memory exists.
+  if (!factor_->is_super || count != factor_->xsize || nsuper != factor_->nsuper) return false;
+  factorized_ = false;
+  reserve_numeric(/*touch*/ false);  // fill() touches every value once
+  if (!factor_->x || !factor_->is_ll || factor_->xsize != count) return false;
+  fill(static_cast<double*>(factor_->x));
   factor_->minor = factor_->n;
   factorized_ = true;
   return true;

@@ -8,6 +8,7 @@
 
 #include <cholmod.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,8 +54,17 @@ class SparseCholesky {
   /// costs about as much as the factorization). A larger factor gets it the same way at its first
   /// factorize(): two such factors analyzed at once are not both resident before they are used. permutation: for Ordering::Given, checked by check_permutation().
   /// where names the caller in error messages ("propagation/label_propagation").
+  /// reserve_at_analysis_bytes: the largest numeric factor allocated at the analysis (tests pass
+  /// 0 to take a small factor down the large factors' path).
   SparseCholesky(int n, const std::vector<int>& col_start, const std::vector<int>& col_rows, Ordering ordering,
-                 const std::vector<int>& permutation, std::string where);
+                 const std::vector<int>& permutation, std::string where,
+                 size_t reserve_at_analysis_bytes = kReserveAtAnalysisBytes);
+  /// A factor whose numeric values take at most this many bytes gets them at the analysis (in the
+  /// caller's background thread, overlapping other work); a larger one at its first factorize()
+  /// (or fill_factor_values()), so that two large factors analyzed side by side (the field's and
+  /// the propagation system's) are not both resident before either is needed (README, "Speed,
+  /// measured": 6.4M faces).
+  static constexpr size_t kReserveAtAnalysisBytes = size_t(768) << 20;
   ~SparseCholesky();
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
@@ -81,8 +91,13 @@ class SparseCholesky {
   size_t factor_size() const { return factor_->xsize; }
   size_t num_supernodes() const { return factor_->nsuper; }
   /// Takes saved factor values (of this analysis: same order, same pattern) as the factorization
-  /// of the current matrix instead of computing it. False (nothing changed) on a size mismatch.
+  /// of the current matrix instead of computing it (allocating the factor's numeric memory if the
+  /// analysis did not). False (nothing changed) on a size mismatch.
   bool set_factor_values(const double* x, size_t count, size_t nsuper);
+  /// The same, the values written by fill(dst) straight into the factor's own numeric memory
+  /// (count doubles; e.g. read from a file into it: no second copy of the factor is resident).
+  /// False (fill not called) on a size mismatch; an exception from fill leaves no factorization.
+  bool fill_factor_values(size_t count, size_t nsuper, const std::function<void(double*)>& fill);
   /// X = A⁻¹ B, B and X dense column-major n × k.
   void solve(const double* B, int k, double* X);
 

@@ -64,6 +64,8 @@ struct Colorizer::Impl {
   std::vector<Vec3> normals;
   Curvature curvature;
   std::vector<double> cut_factors;  // #E part cues in the cut's costs; empty: none (label_refinement.h)
+  std::vector<double> cast_sdf;     // #V shape diameter cast by this session or a saved one; empty: none
+  uint64_t cast_sdf_key = 0;        // shape_diameter_cast_hash of the options it was cast with
   std::vector<double> H;
   double median_edge = 0, min_edge = 0;
   std::vector<double> similarity;      // s (Eq. 2)
@@ -152,7 +154,11 @@ struct Colorizer::Impl {
     if (sd.strength > 0 || (ro.enabled && ro.shape_diameter > 0)) {
       if (sd.given && sd.given->size() == size_t(mesh.num_vertices())) sdf = *sd.given;  // cast by the caller
       else if (sd.given) throw InputError(kWhere, "options.shape_diameter.given", std::to_string(sd.given->size()) + " values for " + std::to_string(mesh.num_vertices()) + " vertices");
-      else sdf = shape_diameter(mesh, topo, cue_normals(), sd);
+      else {  // a loaded state has the values it cast: cast again only for other cast options
+        if (cast_sdf.size() != nv || cast_sdf_key != shape_diameter_cast_hash(sd))
+          cast_sdf = polychrome::shape_diameter(mesh, topo, cue_normals(), sd), cast_sdf_key = shape_diameter_cast_hash(sd);
+        sdf = cast_sdf;
+      }
     }
     if (sd.strength > 0) {  // Shapira et al.'s shape diameter: lower weights across fast changes of it
       const std::vector<double> f = shape_diameter_factors(topo, sdf, sd);
@@ -595,6 +601,7 @@ Coloring Colorizer::colorize(const Scribbles& scribbles) {
 
 const std::vector<double>& Colorizer::mean_curvature() const { return impl_->H; }
 const std::vector<double>& Colorizer::cut_factors() const { return impl_->cut_factors; }
+const std::vector<double>& Colorizer::shape_diameter() const { return impl_->cast_sdf; }
 const std::vector<double>& Colorizer::similarity() const { return impl_->similarity; }
 const std::vector<double>& Colorizer::penalty() const { return impl_->penalty; }
 const std::vector<char>& Colorizer::valley_triangles() const { return impl_->valleys; }
@@ -606,16 +613,20 @@ const PropagationWeights& Colorizer::weights(Method m) const { return impl_->wei
 // Layout (native byte order, doubles as stored): magic "PCHRPRE\0", u32 version, u64 mesh hash,
 // u64 #V #E #T, u64 fingerprint of the options that shape the saved results, u8 full_ready, the
 // timings, then length-prefixed arrays: normals, k1, k2, d1, d2, dcurv, H, median/min edge,
-// s, detected valleys, feature triangles, valleys, field, P, the fill-reducing order, then the
-// propagation system's factorization done at the end of preprocessing (u64 hash of the weights
-// it was computed for, u64 supernode count, its values: empty when the state is saved after a
-// solve). Weights are recomputed on load (milliseconds) from the options given then; the saved
-// factorization replaces the first one when they hash alike (same analysis: the saved order).
+// s, detected valleys, feature triangles, valleys, field, P, the shape diameter the session cast
+// (u64 shape_diameter_cast_hash of its options, #V values or none), the fill-reducing order, then
+// the propagation system's factorization done at the end of preprocessing (u64 hash of the
+// weights it was computed for, u64 supernode count, its values: empty when the state is saved
+// after a solve). Weights are recomputed on load (milliseconds) from the options given then, with
+// the saved shape diameter when its cast options are the same (else the rays are cast again);
+// the saved factorization replaces the first one when they hash alike (same analysis: the saved
+// order), read from the stream straight into the factor's memory (never resident twice).
 
 namespace {
 
 constexpr char kMagic[8] = {'P', 'C', 'H', 'R', 'P', 'R', 'E', '\0'};
-constexpr uint32_t kVersion = 3;  // 2: the options hash covers valleys and field too; 3: the factorization
+// 2: the options hash covers valleys and field too; 3: the factorization; 4: the shape diameter.
+constexpr uint32_t kVersion = 4;
 
 template <class T>
 void put(std::ostream& o, const T& x) {
@@ -676,6 +687,8 @@ void Colorizer::save_preprocessed(std::ostream& out) const {
   put_vec(out, s.valleys);
   put_vec(out, s.field);
   put_vec(out, s.penalty);
+  put<uint64_t>(out, s.cast_sdf.empty() ? 0 : s.cast_sdf_key);
+  put_vec(out, s.cast_sdf);
   put_vec(out, s.propagator ? s.propagator->ordering() : std::vector<int>{});
   const PrefactorValues f = s.propagator ? s.propagator->prefactor_values() : PrefactorValues{};
   put<uint64_t>(out, f.count ? s.weights_hash() : 0);
@@ -686,16 +699,33 @@ void Colorizer::save_preprocessed(std::ostream& out) const {
 }
 
 Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const ColorizerOptions& options) {
+  return load_preprocessed(Mesh(mesh), in, options);
+}
+
+Colorizer Colorizer::load_preprocessed(Mesh&& mesh, std::istream& in, const ColorizerOptions& options) {
+  Colorizer c;
+  c.impl_->mesh = std::move(mesh);
+  try {
+    c.load_state(in, options);
+  } catch (...) {
+    mesh = std::move(c.impl_->mesh);  // the caller's again (e.g. to preprocess it)
+    throw;
+  }
+  return c;
+}
+
+void Colorizer::load_state(std::istream& in, const ColorizerOptions& options) {
   check_options(options);
   char magic[sizeof kMagic];
   in.read(magic, sizeof magic);
   if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
     throw InputError(kWhere, "preprocessed state", "not a polychrome preprocessed state (bad magic)");
-  if (get<uint32_t>(in) != kVersion) throw InputError(kWhere, "preprocessed state", "unsupported format version");
-  Colorizer c;
-  Impl& s = *c.impl_;
+  if (const uint32_t version = get<uint32_t>(in); version != kVersion)
+    throw InputError(kWhere, "preprocessed state",
+                     "format version " + std::to_string(version) + ", this build reads version " + std::to_string(kVersion) +
+                         " (the preprocessing cache computes it again)");
+  Impl& s = *impl_;
   const auto start = std::chrono::steady_clock::now();
-  s.mesh = mesh;
   s.options = options;
   s.topo = build_topology(s.mesh);
   const uint64_t nv = s.mesh.positions.size(), ne = s.topo.edges.size(), nt = s.mesh.triangles.size();
@@ -725,10 +755,17 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   s.valleys = get_vec<char>(in, {nt}, "valley set");
   s.field = get_vec<Vec3>(in, {nv}, "field");
   s.penalty = get_vec<double>(in, {ne}, "penalties");
+  s.cast_sdf_key = get<uint64_t>(in);
+  s.cast_sdf = get_vec<double>(in, {0, nv}, "shape diameter");
+  for (double x : s.cast_sdf)
+    if (!(x >= 0 && std::isfinite(x))) throw InputError(kWhere, "preprocessed state: shape diameter", "negative or not finite");
   std::vector<int> order = get_vec<int>(in, {0, nv}, "ordering");
   const uint64_t factor_weights = get<uint64_t>(in), factor_supernodes = get<uint64_t>(in);
-  // A factor of n columns holds at most n(n+1)/2 values (guards against corrupt lengths).
-  const std::vector<double> factor = get_vec<double>(in, {}, "factorization", nv * (nv + 1) / 2);
+  // The factor's values come last: read below, after the analysis, straight into its memory. A
+  // factor of n columns holds at most n(n+1)/2 values (guards against corrupt lengths).
+  const uint64_t factor_count = get<uint64_t>(in);
+  if (factor_count > nv * (nv + 1) / 2)
+    throw InputError(kWhere, "preprocessed state: factorization", "unexpected length " + std::to_string(factor_count));
   for (double x : s.similarity)
     if (!(x >= 0 && x <= 1)) throw InputError(kWhere, "preprocessed state: similarity", "outside [0, 1]");
   for (double x : s.penalty)
@@ -752,10 +789,21 @@ Colorizer Colorizer::load_preprocessed(const Mesh& mesh, std::istream& in, const
   s.activate(options.method);
   s.options.solver = options.solver;
   PrefactorValues saved;
-  if (!factor.empty() && factor_weights == s.weights_hash()) saved = {factor.data(), factor.size(), factor_supernodes};
+  bool factor_read = false;
+  if (factor_count && factor_weights == s.weights_hash()) {
+    saved.count = factor_count, saved.supernodes = factor_supernodes;
+    saved.fill = [&in, &factor_read, factor_count](double* x) {
+      factor_read = true;
+      if (!in.read(reinterpret_cast<char*>(x), std::streamsize(factor_count * sizeof(double))))
+        throw InputError(kWhere, "preprocessed state: factorization", "truncated");
+    };
+  }
   s.prefactor(saved);
+  if (!factor_read && factor_count) {  // not taken: skipped, the stream left at the state's end
+    if (!in.ignore(std::streamsize(factor_count * sizeof(double))) || in.gcount() != std::streamsize(factor_count * sizeof(double)))
+      throw InputError(kWhere, "preprocessed state: factorization", "truncated");
+  }
   s.timings.total = seconds_since(start);
-  return c;
 }
 
 }  // namespace polychrome

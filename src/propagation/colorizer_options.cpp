@@ -18,6 +18,7 @@ namespace {
 static_assert(sizeof(SpinOptions) == 24, "SpinOptions changed: update preprocess_options_hash and its test");
 static_assert(sizeof(ValleyOptions) == 56, "ValleyOptions changed: update preprocess_options_hash and its test");
 static_assert(sizeof(FieldOptions) == 24, "FieldOptions changed: update preprocess_options_hash and its test");
+static_assert(sizeof(ShapeDiameterOptions) == 64, "ShapeDiameterOptions changed: update shape_diameter_cast_hash and its test");
 #endif
 
 struct Hasher {
@@ -59,6 +60,16 @@ uint64_t preprocess_options_hash(const ColorizerOptions& o) {
   h.add(o.field.clamp_negative_cotan);
   h.add(o.field.max_abs_cot);
   h.add(o.field.min_norm);
+  return h.h;
+}
+
+uint64_t shape_diameter_cast_hash(const ShapeDiameterOptions& o) {
+  Hasher h;
+  h.add(uint64_t{0x5df});
+  h.add(static_cast<uint64_t>(o.rays));
+  h.add(o.cone_angle_deg);
+  h.add(static_cast<uint64_t>(o.max_samples));
+  h.add(static_cast<uint64_t>(o.smoothing_passes));
   return h.h;
 }
 

@@ -194,15 +194,17 @@ struct LabelPropagator::Impl {
   }
 
   /// Saved factor values for the next refactorization (prefactor from a cache), or null.
-  const double* preset_values = nullptr;
-  size_t preset_count = 0, preset_nsuper = 0;
+  PrefactorValues preset;
 
   void refactorize(const std::vector<char>& identity) {
     invalidate_base();
     fill_values(identity);
-    const bool preset = preset_values && system->set_factor_values(preset_values, preset_count, preset_nsuper);
-    preset_values = nullptr;
-    if (!preset) system->factorize("the propagation matrix");
+    const PrefactorValues saved = std::move(preset);
+    preset = {};
+    bool taken = false;
+    if (saved.fill) taken = system->fill_factor_values(saved.count, saved.supernodes, saved.fill);
+    else if (saved.values) taken = system->set_factor_values(saved.values, saved.count, saved.supernodes);
+    if (!taken) system->factorize("the propagation matrix");
     supernodes.build(system->factor());
     base_identity = identity;
     factor_numeric = true;
@@ -869,16 +871,16 @@ double LabelPropagator::prefactor(const PrefactorValues& saved) {
       anchors.push_back(v);
     }
   if (anchors.empty()) return 0;
-  s.preset_values = saved.values, s.preset_count = saved.count, s.preset_nsuper = saved.supernodes;
+  s.preset = saved;
   s.solve_symmetric(anchors, std::vector<int>(anchors.size(), 0), {kPrefactorLabelId});
-  s.preset_values = nullptr;
+  s.preset = {};
   return seconds_since(t0);
 }
 
 PrefactorValues LabelPropagator::prefactor_values() const {
   const Impl& s = *impl_;
   if (!s.system || !s.factor_numeric || s.base_ids.size() != 1 || s.base_ids[0] != kPrefactorLabelId) return {};
-  return {s.system->factor_values(), s.system->factor_size(), s.system->num_supernodes()};
+  return {s.system->factor_values(), s.system->factor_size(), s.system->num_supernodes(), {}};
 }
 
 

@@ -27,18 +27,23 @@ Colorizer open_cached(M&& mesh, const ColorizerOptions& options, const CacheOpti
   const std::string dir = cache.dir.empty() ? default_cache_dir() : cache.dir;
   const uint64_t key = preprocess_key(mesh, options);
   out.path = cache_entry_path(dir, key);
-  // Streamed from and to the file: a 6.4M-face state is ~3 GB, never held in memory as a copy.
+  // Streamed from and to the file: a 6.4M-face state is ~3 GB, never held in memory as a copy
+  // (its factorization is read straight into the session's factor). A mesh given by value goes
+  // into the session; a load that throws gives it back.
   std::optional<Colorizer> loaded;
   try {
-    if (cache_load(out.path, key, [&](std::istream& in) { loaded.emplace(Colorizer::load_preprocessed(mesh, in, options)); },
+    if (cache_load(out.path, key,
+                   [&](std::istream& in) { loaded.emplace(Colorizer::load_preprocessed(std::forward<M>(mesh), in, options)); },
                    &out.note)) {
       out.hit = true;
-      if constexpr (!std::is_lvalue_reference_v<M>) mesh = Mesh{};  // the session has its copy
       return std::move(*loaded);
     }
   } catch (const std::exception& e) {
     out.note = std::string("unusable entry: ") + e.what();  // rebuilt below
   }
+  // Loaded, but the entry failed its checksum: the session took the mesh; preprocess a copy of it.
+  if constexpr (!std::is_lvalue_reference_v<M>)
+    if (loaded) mesh = loaded->mesh();
   loaded.reset();
   Colorizer c(std::forward<M>(mesh), options);
   try {

@@ -2,6 +2,7 @@
 // the saved state's own check (Colorizer::load_preprocessed) change with every option that
 // shapes the preprocessed state, and stay put for the options a loaded state applies again.
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -65,6 +66,11 @@ const std::vector<Change> kApplied = {
     {"valley_gates.radius", [](ColorizerOptions& o) { o.valley_gates.radius = 0.3; }},
     {"shape_diameter.strength", [](ColorizerOptions& o) { o.shape_diameter.strength = 0.5; }},
     {"shape_diameter.threshold", [](ColorizerOptions& o) { o.shape_diameter.threshold = 0.5; }},
+    // The shape diameter's cast: a loaded state casts again when these differ from its saved values'.
+    {"shape_diameter.rays", [](ColorizerOptions& o) { o.shape_diameter.rays = 5; }},
+    {"shape_diameter.cone_angle_deg", [](ColorizerOptions& o) { o.shape_diameter.cone_angle_deg = 30; }},
+    {"shape_diameter.max_samples", [](ColorizerOptions& o) { o.shape_diameter.max_samples = 100; }},
+    {"shape_diameter.smoothing_passes", [](ColorizerOptions& o) { o.shape_diameter.smoothing_passes = 2; }},
     {"minima.strength", [](ColorizerOptions& o) { o.minima.strength = 0.5; }},
     {"refinement.minima", [](ColorizerOptions& o) { o.refinement.minima = 2; }},
     {"refinement.shape_diameter", [](ColorizerOptions& o) { o.refinement.shape_diameter = 1; }},
@@ -114,6 +120,33 @@ TEST(ColorizerOptions, OptionsALoadedStateAppliesAgainKeepTheKeyAndLoadLikeAFres
     Colorizer loaded = Colorizer::load_preprocessed(m, in, o);
     Colorizer fresh(m, o);
     EXPECT_EQ(loaded.colorize(s).vertex_labels, fresh.colorize(s).vertex_labels);
+  }
+}
+
+TEST(ColorizerOptions, TheShapeDiametersCastHashCoversWhatShapesItsValues) {
+  // Every field of ShapeDiameterOptions (colorizer_options.cpp asserts its size): those that shape
+  // the per-vertex values change the hash a saved state's values are kept under, the others not.
+  const ShapeDiameterOptions base;
+  const uint64_t h = shape_diameter_cast_hash(base);
+  const std::vector<std::pair<const char*, std::function<void(ShapeDiameterOptions&)>>> cast = {
+      {"rays", [](ShapeDiameterOptions& o) { o.rays = 5; }},
+      {"cone_angle_deg", [](ShapeDiameterOptions& o) { o.cone_angle_deg = 30; }},
+      {"max_samples", [](ShapeDiameterOptions& o) { o.max_samples = 100; }},
+      {"smoothing_passes", [](ShapeDiameterOptions& o) { o.smoothing_passes = 2; }}};
+  const std::vector<std::pair<const char*, std::function<void(ShapeDiameterOptions&)>>> factors = {
+      {"strength", [](ShapeDiameterOptions& o) { o.strength = 1; }},
+      {"threshold", [](ShapeDiameterOptions& o) { o.threshold = 0.5; }},
+      {"given_mean", [](ShapeDiameterOptions& o) { o.given_mean = 0.3; }},
+      {"given", [](ShapeDiameterOptions& o) { o.given = std::make_shared<std::vector<double>>(3, 1.0); }}};
+  for (const auto& [field, apply] : cast) {
+    ShapeDiameterOptions o = base;
+    apply(o);
+    EXPECT_NE(shape_diameter_cast_hash(o), h) << field;
+  }
+  for (const auto& [field, apply] : factors) {
+    ShapeDiameterOptions o = base;
+    apply(o);
+    EXPECT_EQ(shape_diameter_cast_hash(o), h) << field;
   }
 }
 

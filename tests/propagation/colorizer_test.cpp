@@ -1,12 +1,17 @@
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <sstream>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "polychrome/cache.h"
 #include "polychrome/error.h"
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/propagation/preprocess_cache.h"
 #include "test_support.h"
 
 using namespace polychrome;
@@ -328,6 +333,112 @@ TEST(Colorizer, CachedFactorizationGivesTheSameColors) {
     moved = std::max(moved, (x.vertex_colors[v] - a.vertex_colors[v]).norm());
   }
   EXPECT_GT(moved, 1e-3);  // the weights matter
+}
+
+TEST(Colorizer, CachedStartTakesTheSavedShapeDiameter) {
+  // The shape diameter (on by default) is saved with the state: a cached start takes it instead of
+  // casting the rays again, with the weights, the cut's cues and the colors of a fresh session.
+  const Mesh m = bumpy_sphere(3);
+  const size_t nv = m.num_vertices();
+  ColorizerOptions o;
+  o.refinement.shape_diameter = 1;  // the cut's cue too
+  Colorizer c(m, o);
+  ASSERT_EQ(c.shape_diameter().size(), nv);
+  std::stringstream ss;
+  c.save_preprocessed(ss);
+  const std::string blob = ss.str();
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {300, 301}));
+  Colorizer d = Colorizer::load_preprocessed(m, ss, o);
+  EXPECT_EQ(d.shape_diameter(), c.shape_diameter());
+  EXPECT_EQ(d.weights(Method::Basic).edge, c.weights(Method::Basic).edge);
+  EXPECT_EQ(d.weights(Method::Full).edge, c.weights(Method::Full).edge);
+  ASSERT_FALSE(c.cut_factors().empty());
+  EXPECT_EQ(d.cut_factors(), c.cut_factors());
+  const Coloring a = c.solve(constraints_of(c, s)), b = d.solve(constraints_of(d, s));
+  EXPECT_EQ(a.vertex_colors, b.vertex_colors);
+  EXPECT_EQ(a.face_labels, b.face_labels);
+
+  // No rays on load: the saved values replaced by a constant (no change of diameter anywhere, so
+  // every shape-diameter factor is 1) come back as they are, and the weights and cues are those of
+  // a session without the shape diameter. A load that cast again would have the first session's.
+  std::string tampered = blob;
+  const std::string saved(reinterpret_cast<const char*>(c.shape_diameter().data()), nv * sizeof(double));
+  const size_t at = tampered.find(saved);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(tampered.find(saved, at + 1), std::string::npos);
+  const std::vector<double> constant(nv, 2.5);
+  std::memcpy(&tampered[at], constant.data(), saved.size());
+  std::stringstream ts(tampered);
+  Colorizer e = Colorizer::load_preprocessed(m, ts, o);
+  EXPECT_EQ(e.shape_diameter(), constant);
+  ColorizerOptions off = o;
+  off.shape_diameter.strength = 0;
+  off.refinement.shape_diameter = 0;
+  Colorizer f(m, off);
+  EXPECT_TRUE(f.shape_diameter().empty());  // nothing cast
+  EXPECT_EQ(e.weights(Method::Basic).edge, f.weights(Method::Basic).edge);
+  EXPECT_EQ(e.weights(Method::Full).edge, f.weights(Method::Full).edge);
+  EXPECT_EQ(e.cut_factors(), std::vector<double>(c.cut_factors().size(), 1.0));  // f has none: the cue is off
+  EXPECT_NE(e.weights(Method::Full).edge, c.weights(Method::Full).edge);
+
+  // Options that change the cast itself: the rays are cast again with them.
+  ColorizerOptions rays = o;
+  rays.shape_diameter.rays = 5;
+  std::stringstream again(blob);
+  Colorizer g = Colorizer::load_preprocessed(m, again, rays);
+  Colorizer h(m, rays);
+  EXPECT_EQ(g.shape_diameter(), h.shape_diameter());
+  EXPECT_NE(g.shape_diameter(), c.shape_diameter());
+  EXPECT_EQ(g.weights(Method::Full).edge, h.weights(Method::Full).edge);
+}
+
+TEST(Colorizer, AStateOfAnotherFormatVersionIsRecomputed) {
+  // A state saved by another format version (3: before the shape diameter was saved) is refused
+  // with both versions named; through the cache it is preprocessed again and replaced.
+  const Mesh m = bumpy_sphere(2);
+  const ColorizerOptions o;
+  std::stringstream ss;
+  Colorizer(m, o).save_preprocessed(ss);
+  std::string old = ss.str();
+  const uint32_t v3 = 3;
+  std::memcpy(&old[8], &v3, sizeof v3);  // after the 8-byte magic
+  std::stringstream in(old);
+  try {
+    Colorizer::load_preprocessed(m, in, o);
+    ADD_FAILURE() << "loaded a state of format version 3";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("format version 3, this build reads version 4"), std::string::npos) << e.what();
+  }
+  const std::string dir = test::temp_dir();
+  CacheOptions cache;
+  cache.dir = dir;
+  const std::string path = cache_entry_path(dir, preprocess_key(m, o));
+  cache_store(path, preprocess_key(m, o), old);
+  CacheOutcome first, second;
+  open_colorizer(m, o, cache, &first);
+  EXPECT_FALSE(first.hit);
+  EXPECT_TRUE(first.stored);
+  EXPECT_NE(first.note.find("format version 3"), std::string::npos) << first.note;
+  open_colorizer(m, o, cache, &second);
+  EXPECT_TRUE(second.hit) << second.note;
+  // The entry's last byte (of the saved factorization) flipped: the state loads, the checksum after
+  // it fails; a mesh given by value went into that session and comes back to be preprocessed.
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(-1, std::ios::end);
+    const char last = static_cast<char>(f.get());
+    f.seekp(-1, std::ios::end);
+    f.put(static_cast<char>(last ^ 1));
+  }
+  CacheOutcome third;
+  Colorizer r = open_colorizer(Mesh(m), o, cache, &third);
+  EXPECT_FALSE(third.hit);
+  EXPECT_NE(third.note.find("checksum"), std::string::npos) << third.note;
+  EXPECT_EQ(r.mesh().positions, m.positions);
+  EXPECT_EQ(r.mesh().triangles, m.triangles);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Colorizer, SavedPreprocessedStateGivesTheSameColors) {

@@ -82,15 +82,22 @@ class Colorizer {
 
   /// The preprocessed state (everything but the mesh itself) in a binary stream, so that a
   /// cache keyed by the mesh content can skip preprocessing. Loading checks a magic number, the
-  /// format version and the sizes against the mesh, and throws InputError on a mismatch.
+  /// format version and the sizes against the mesh, and throws InputError on a mismatch. The
+  /// saved factorization is read from `in` straight into the new session's factor (no copy).
   void save_preprocessed(std::ostream& out) const;
   static Colorizer load_preprocessed(const Mesh& mesh, std::istream& in, const ColorizerOptions& options = {});
+  /// The same, taking the mesh over (one copy in memory during the load); when it throws, `mesh`
+  /// is given back as it was.
+  static Colorizer load_preprocessed(Mesh&& mesh, std::istream& in, const ColorizerOptions& options = {});
 
   // What the algorithm sees (for `polychrome analyze` and the app's overlays).
   const std::vector<double>& mean_curvature() const;   ///< #V H(v)
   /// #E part cues multiplied into the cut's costs (RefinementOptions::minima, shape_diameter;
   /// empty when both are 0): refine_face_labels' last argument wherever face labels are cut.
   const std::vector<double>& cut_factors() const;
+  /// #V shape diameter (shape_diameter.h) this session cast for its part cues, or took from a
+  /// saved state; empty when none was cast (the cues off, or ShapeDiameterOptions::given).
+  const std::vector<double>& shape_diameter() const;
   const std::vector<double>& similarity() const;       ///< #E s_ij (Eq. 2)
   const std::vector<double>& penalty() const;          ///< #E P_ij (Eq. 7); zeros for Basic
   const std::vector<char>& valley_triangles() const;   ///< #T 1 where a valley passes (incl. feature lines)
@@ -100,6 +107,7 @@ class Colorizer {
 
  private:
   Colorizer();
+  void load_state(std::istream& in, const ColorizerOptions& options);  // into a session holding its mesh
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -64,6 +64,12 @@ struct ColorizerOptions {
 /// penalty_power, concavity, shape_diameter, minima, refinement (its part cues too), valley_gates, solver, prefactor, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
+/// The hash of the shape diameter options that shape its per-vertex values (rays, cone_angle_deg,
+/// max_samples, smoothing_passes; not strength, threshold, given_mean, which only turn the values
+/// into factors, nor given). A saved state holds the values it cast and this hash: a loaded state
+/// takes them when the hash of its options matches, else it casts the rays again.
+uint64_t shape_diameter_cast_hash(const ShapeDiameterOptions& options);
+
 /// Rejects option values outside their meaning: InputError("propagation/colorizer: options.<field>: <problem>").
 void check_options(const ColorizerOptions& options);
 

@@ -27,6 +27,7 @@
 // same matrix or fall back to it.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -92,6 +93,10 @@ struct LabelProbabilities {
 struct PrefactorValues {
   const double* values = nullptr;
   size_t count = 0, supernodes = 0;
+  /// Instead of values: writes the count values into the memory it is given, the factor's own
+  /// (Colorizer::load_preprocessed reads them from the file straight into it: at 6.4M faces the
+  /// factor is 1.7 GiB, never resident twice). Not called when the sizes do not fit the analysis.
+  std::function<void(double*)> fill;
 };
 
 /// The propagation system of one mesh and one set of weights; solves for constraint sets.
