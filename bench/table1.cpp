@@ -207,6 +207,15 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   r.preprocess_peak_mib = peak_rss_mib();
   r.t = c.timings();
   clock->done = true;
+  // POLYCHROME_BENCH_COLORS=FILE: the 10-stroke solve's vertex colors (#V × 3 doubles, raw) go to
+  // FILE right after preprocessing (to compare two builds' colors); with PREPROCESS_ONLY, then stop.
+  if (const char* colors_file = std::getenv("POLYCHROME_BENCH_COLORS")) {
+    Scribbles strokes = make_strokes(c.mesh(), c.topology(), 11, 7);
+    strokes.strokes.pop_back();
+    const Coloring col = c.solve(scribble_constraints(c.mesh(), c.topology(), c.locator(), strokes));
+    std::ofstream out(colors_file, std::ios::binary);
+    for (const Vec3& x : col.vertex_colors) out.write(reinterpret_cast<const char*>(x.data()), 3 * sizeof(double));
+  }
   if (std::getenv("POLYCHROME_BENCH_PREPROCESS_ONLY")) return r;  // POLYCHROME_BENCH_PREPROCESS_ONLY=1: stop here
   // The preprocessing cache's file, as `polychrome preprocess` writes it (before any solve: with
   // the factorization done at the end of preprocessing).

@@ -2,12 +2,17 @@
 #include "polychrome/descriptors/shape_diameter.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <utility>
 #include <cmath>
 #include <string>
 
 #include <Eigen/Geometry>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include "polychrome/error.h"
 
@@ -18,33 +23,103 @@ namespace {
 constexpr const char* kWhere = "descriptors/shape_diameter";
 constexpr double kGoldenAngle = 2.399963229728653;  // π (3 − √5): an even spiral over the cone
 constexpr int kLeafSize = 4;
+constexpr uint64_t kMortonCells = uint64_t{1} << 21;  // per axis
 /// Extra smoothing passes for a sampled SDF stop here (the cost stays linear in the mesh size).
 constexpr int kMaxExtraPasses = 40;
 
-/// A bounding volume hierarchy over the triangles for first-hit ray queries (median splits of
-/// the centroids along the longest axis; Möller–Trumbore ray-triangle tests).
+/// A bounding volume hierarchy over the triangles for first-hit ray queries. The triangles are
+/// sorted along a Morton curve of their centroids (a parallel sort), each node splits its range at
+/// the middle, and the boxes are computed bottom-up: every step is parallel or linear, where median
+/// splits per node cost a pass over all triangles per tree level (6.4M triangles: 21 serial passes,
+/// most of the shape diameter's time). The first hit does not depend on the tree: every triangle
+/// whose box the ray enters before the best hit so far is tested (Möller–Trumbore).
 class RayTree {
  public:
   explicit RayTree(const Mesh& mesh) {
     const int nt = mesh.num_triangles();
-    order_.resize(nt);
-    std::vector<Vec3> centroid(nt);
-    for (int t = 0; t < nt; ++t) {
-      order_[t] = t;
-      const Tri& x = mesh.triangles[t];
-      centroid[t] = (mesh.positions[x[0]] + mesh.positions[x[1]] + mesh.positions[x[2]]) / 3.0;
-    }
-    v0_.resize(nt), e1_.resize(nt), e2_.resize(nt);
-    for (int t = 0; t < nt; ++t) {
-      const Tri& x = mesh.triangles[t];
-      v0_[t] = mesh.positions[x[0]];
-      e1_[t] = mesh.positions[x[1]] - mesh.positions[x[0]];
-      e2_[t] = mesh.positions[x[2]] - mesh.positions[x[0]];
-    }
     if (nt == 0) return;
+    // The centroids' bounding box, then 21-bit Morton codes of the centroids in it.
+    auto centroid = [&](int t) {
+      const Tri& x = mesh.triangles[t];
+      return Vec3((mesh.positions[x[0]] + mesh.positions[x[1]] + mesh.positions[x[2]]) / 3.0);
+    };
+    struct Box {
+      Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    };
+    const Box cbox = tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, nt, 1 << 14), Box{},
+        [&](const tbb::blocked_range<int>& r, Box b) {
+          for (int t = r.begin(); t < r.end(); ++t) {
+            const Vec3 c = centroid(t);
+            if (c.allFinite()) b.lo = b.lo.cwiseMin(c), b.hi = b.hi.cwiseMax(c);
+          }
+          return b;
+        },
+        [](Box a, const Box& b) {
+          a.lo = a.lo.cwiseMin(b.lo), a.hi = a.hi.cwiseMax(b.hi);
+          return a;
+        });
+    const Vec3 extent = (cbox.hi - cbox.lo).cwiseMax(Vec3::Constant(1e-300));
+    std::vector<std::pair<uint64_t, int>> key(nt);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nt, 1 << 14), [&](const tbb::blocked_range<int>& r) {
+      for (int t = r.begin(); t < r.end(); ++t) {
+        const Vec3 c = centroid(t);
+        uint64_t code = 0;
+        if (c.allFinite())
+          for (int a = 0; a < 3; ++a) {
+            const double u = std::clamp((c[a] - cbox.lo[a]) / extent[a], 0.0, 1.0);
+            code |= spread_bits(static_cast<uint64_t>(u * double(kMortonCells - 1))) << a;
+          }
+        key[t] = {code, t};
+      }
+    });
+    tbb::parallel_sort(key.begin(), key.end());
+    // The triangles in that order (the rays read them leaf by leaf), with their ids for skip().
+    order_.resize(nt), v0_.resize(nt), e1_.resize(nt), e2_.resize(nt);
+    tbb::parallel_for(tbb::blocked_range<int>(0, nt, 1 << 14), [&](const tbb::blocked_range<int>& r) {
+      for (int k = r.begin(); k < r.end(); ++k) {
+        const int t = key[k].second;
+        const Tri& x = mesh.triangles[t];
+        order_[k] = t;
+        v0_[k] = mesh.positions[x[0]];
+        e1_[k] = mesh.positions[x[1]] - mesh.positions[x[0]];
+        e2_[k] = mesh.positions[x[2]] - mesh.positions[x[0]];
+      }
+    });
+    key = {};
+    // The nodes (children after their parent, the two children side by side), then the leaves'
+    // boxes in parallel and the inner boxes from their children, last node first.
     nodes_.reserve(2 * (nt / kLeafSize + 1));
     nodes_.emplace_back();
-    build(0, 0, nt, centroid);
+    std::vector<std::array<int, 3>> todo = {{0, 0, nt}};  // node, begin, end
+    std::vector<int> leaves;
+    while (!todo.empty()) {
+      const auto [node, begin, end] = todo.back();
+      todo.pop_back();
+      if (end - begin <= kLeafSize) {
+        nodes_[node].first = begin, nodes_[node].count = end - begin;
+        leaves.push_back(node);
+        continue;
+      }
+      const int left = static_cast<int>(nodes_.size()), mid = begin + (end - begin) / 2;
+      nodes_.emplace_back(), nodes_.emplace_back();
+      nodes_[node].first = left, nodes_[node].count = 0;
+      todo.push_back({left + 1, mid, end});
+      todo.push_back({left, begin, mid});
+    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i < r.end(); ++i) {
+        Node& n = nodes_[leaves[i]];
+        for (int k = n.first; k < n.first + n.count; ++k)
+          for (const Vec3& p : {v0_[k], Vec3(v0_[k] + e1_[k]), Vec3(v0_[k] + e2_[k])}) n.lo = n.lo.cwiseMin(p), n.hi = n.hi.cwiseMax(p);
+      }
+    });
+    for (size_t i = nodes_.size(); i-- > 0;) {
+      Node& n = nodes_[i];
+      if (n.count > 0) continue;
+      const Node &a = nodes_[n.first], &b = nodes_[n.first + 1];
+      n.lo = a.lo.cwiseMin(b.lo), n.hi = a.hi.cwiseMax(b.hi);
+    }
   }
 
   /// The distance to the first triangle hit along origin + t·dir (t > 0, dir unit) that skip(t)
@@ -61,9 +136,8 @@ class RayTree {
       if (!(box_entry(n, origin, inv) < best)) continue;
       if (n.count > 0) {
         for (int k = n.first; k < n.first + n.count; ++k) {
-          const int t = order_[k];
-          const double h = hit(t, origin, dir);
-          if (h > 0 && h < best && !skip(t)) best = h;
+          const double h = hit(k, origin, dir);
+          if (h > 0 && h < best && !skip(order_[k])) best = h;
         }
         continue;
       }
@@ -77,33 +151,20 @@ class RayTree {
 
  private:
   struct Node {
-    Vec3 lo, hi;
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     int first = 0;  ///< leaf: the first entry of order_; inner: the left child (right = first + 1)
     int count = 0;  ///< leaf: the number of triangles; inner: 0
   };
 
-  void build(int node, int begin, int end, const std::vector<Vec3>& centroid) {
-    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY), clo = lo, chi = hi;
-    for (int k = begin; k < end; ++k) {
-      const int t = order_[k];
-      for (const Vec3& p : {v0_[t], Vec3(v0_[t] + e1_[t]), Vec3(v0_[t] + e2_[t])}) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-      clo = clo.cwiseMin(centroid[t]), chi = chi.cwiseMax(centroid[t]);
-    }
-    nodes_[node].lo = lo, nodes_[node].hi = hi;
-    int axis;
-    const double extent = (chi - clo).maxCoeff(&axis);
-    if (end - begin <= kLeafSize || !(extent > 0)) {
-      nodes_[node].first = begin, nodes_[node].count = end - begin;
-      return;
-    }
-    const int mid = begin + (end - begin) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](int a, int b) { return centroid[a][axis] < centroid[b][axis]; });
-    const int left = static_cast<int>(nodes_.size());
-    nodes_.emplace_back(), nodes_.emplace_back();
-    nodes_[node].first = left, nodes_[node].count = 0;
-    build(left, begin, mid, centroid);
-    build(left + 1, mid, end, centroid);
+  /// x's bits moved to every third position (the Morton code's interleaving of 21-bit coordinates).
+  static uint64_t spread_bits(uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
   }
 
   /// Where the ray enters the node's box (0 when it starts inside), INFINITY when it misses it.
@@ -122,7 +183,7 @@ class RayTree {
     return t0;
   }
 
-  /// Möller–Trumbore: the ray parameter of the hit with triangle t, or −1.
+  /// Möller–Trumbore: the ray parameter of the hit with the t-th triangle of the tree's order, or −1.
   double hit(int t, const Vec3& o, const Vec3& d) const {
     const Vec3 p = d.cross(e2_[t]);
     const double det = e1_[t].dot(p);
@@ -218,12 +279,25 @@ std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const
   }
   // Smoothing in log space (Jacobi passes of the one-ring mean, the vertex counted once).
   std::vector<double> L(nv, 0.0), next(nv);
-  for (int v = 0; v < nv; ++v) L[v] = valid[v] && sdf[v] > 0 ? std::log(sdf[v]) : 0.0;
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) L[v] = valid[v] && sdf[v] > 0 ? std::log(sdf[v]) : 0.0;
+  });
+  // Every vertex valued (the usual case: each component holds a sample): the passes need not test.
+  const bool all_valid = std::find(valid.begin(), valid.end(), char(0)) == valid.end();
   // A sampled vertex's value covers about `stride` vertices around it: diffusion over as many more
   // passes smooths the steps between those patches.
   const int passes = options.smoothing_passes + (stride > 1 ? std::min(2 * stride, kMaxExtraPasses) : 0);
   for (int pass = 0; pass < passes; ++pass) {
     tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+      if (all_valid) {  // the same sums as below, without the tests
+        for (int v = r.begin(); v < r.end(); ++v) {
+          double sum = L[v];
+          const int b = topo.ring_offset[v], e = topo.ring_offset[v + 1];
+          for (int k = b; k < e; ++k) sum += L[topo.ring_vertex[k]];
+          next[v] = sum / (e - b + 1);
+        }
+        return;
+      }
       for (int v = r.begin(); v < r.end(); ++v) {
         if (!valid[v]) {
           next[v] = L[v];
@@ -238,7 +312,9 @@ std::vector<double> shape_diameter(const Mesh& mesh, const Topology& topo, const
     });
     L.swap(next);
   }
-  for (int v = 0; v < nv; ++v) sdf[v] = valid[v] ? std::exp(L[v]) : 0.0;
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 16384), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) sdf[v] = valid[v] ? std::exp(L[v]) : 0.0;
+  });
   return sdf;
 }
 
@@ -251,19 +327,26 @@ std::vector<double> shape_diameter_factors(const Topology& topo, const std::vect
   const size_t ne = topo.edges.size();
   std::vector<double> f(ne, 1.0);
   if (options.strength == 0) return f;
-  std::vector<double> d(ne, 0.0);
-  double mean = 0;
-  for (size_t e = 0; e < ne; ++e) {
-    const int a = topo.edges[e][0], b = topo.edges[e][1];
-    if (static_cast<size_t>(std::max(a, b)) >= sdf.size())
+  for (size_t e = 0; e < ne; ++e)
+    if (static_cast<size_t>(std::max(topo.edges[e][0], topo.edges[e][1])) >= sdf.size())
       throw InputError(kWhere, "sdf", std::to_string(sdf.size()) + " values: edge " + std::to_string(e) + " has no value");
-    if (sdf[a] > 0 && sdf[b] > 0) d[e] = std::abs(std::log(sdf[a]) - std::log(sdf[b]));
-    mean += d[e];
-  }
+  // Per edge in parallel (each on its own); the mean summed in edge order, as a serial loop would.
+  std::vector<double> d(ne, 0.0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ne, 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t e = r.begin(); e < r.end(); ++e) {
+      const int a = topo.edges[e][0], b = topo.edges[e][1];
+      if (sdf[a] > 0 && sdf[b] > 0) d[e] = std::abs(std::log(sdf[a]) - std::log(sdf[b]));
+    }
+  });
+  double mean = 0;
+  for (size_t e = 0; e < ne; ++e) mean += d[e];
   if (ne) mean /= static_cast<double>(ne);
   if (options.given_mean > 0) mean = options.given_mean;
   if (!(mean > 0)) return f;
-  for (size_t e = 0; e < ne; ++e) f[e] = std::exp(-options.strength * std::max(0.0, d[e] / mean - options.threshold));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ne, 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t e = r.begin(); e < r.end(); ++e)
+      f[e] = std::exp(-options.strength * std::max(0.0, d[e] / mean - options.threshold));
+  });
   return f;
 }
 

@@ -20,6 +20,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "polychrome/error.h"
 
@@ -97,10 +98,12 @@ void grid_search(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const s
     return (uint64_t(x) << 42) | (uint64_t(y) << 21) | uint64_t(z);
   };
   std::vector<uint64_t> key(n);
-  for (int v = 0; v < n; ++v) key[v] = pack(coord(P[v].x(), lo.x()), coord(P[v].y(), lo.y()), coord(P[v].z(), lo.z()));
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 8192), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) key[v] = pack(coord(P[v].x(), lo.x()), coord(P[v].y(), lo.y()), coord(P[v].z(), lo.z()));
+  });
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
+  tbb::parallel_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
   std::vector<uint64_t> cell_key;
   std::vector<int> cell_start;
   for (int i = 0; i < n; ++i)

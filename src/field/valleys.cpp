@@ -11,6 +11,7 @@
 #include "polychrome/error.h"
 #include "polychrome/geometry/diffusion.h"
 #include "polychrome/geometry/grid_smoothing.h"
+#include "polychrome/geometry/point_areas.h"
 #include "polychrome/geometry/normals.h"
 
 namespace polychrome {
@@ -141,7 +142,11 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
   // Optional smoothing on a copy (docs/algorithm.md §2, "Noisy scans"): 1-ring passes up to
   // max_smoothing_passes, the sparse grid beyond (a cost per face independent of σ / edge).
   double sigma = std::max(o.smoothing * median_edge, o.smoothing_diagonal * bounding_box_diagonal(mesh));
-  const int passes = sigma > 0 ? smoothing_passes(mesh, topo, sigma) : 0;
+  // The point areas of the mesh, once for every smoothing and refit below (each computed its own:
+  // 7 times at 6.4M faces, 154 MB of fresh corner areas each).
+  const PointAreas areas = sigma > 0 ? point_areas(mesh, topo) : PointAreas{};
+  const std::vector<double>* va = sigma > 0 ? &areas.vertex : nullptr;
+  const int passes = sigma > 0 ? smoothing_passes(mesh, topo, sigma, va) : 0;
   if (passes == 0) sigma = 0;  // below the 1-ring scale: a no-op
   std::unique_ptr<GridSmoother> grid;
   double ring_sigma = sigma;  // what the 1-ring passes do after the grid
@@ -151,7 +156,7 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
     const int post = std::min(passes, o.passes_after_grid);
     const double s2 = sigma * sigma / passes;  // the variance of one pass
     ring_sigma = std::sqrt(post * s2);
-    grid = std::make_unique<GridSmoother>(mesh, topo, n, std::sqrt(sigma * sigma - ring_sigma * ring_sigma));
+    grid = std::make_unique<GridSmoother>(mesh, topo, n, std::sqrt(sigma * sigma - ring_sigma * ring_sigma), va);
   }
   auto rings = [&](auto&& f) {
     if (ring_sigma > 0) f(ring_sigma);
@@ -170,22 +175,22 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
       std::vector<Vec3> n(nv);
       for (size_t v = 0; v < nv; ++v) n[v] = curvature.d1[v].cross(curvature.d2[v]).normalized();
       if (grid) n = grid->smooth_vectors(n, true);
-      rings([&](double r) { n = smooth_normals(mesh, topo, n, r); });
+      rings([&](double r) { n = smooth_normals(mesh, topo, n, r, va); });
       report(0.2);
-      smoothed = principal_curvatures(mesh, topo, n, CurvatureOptions{.derivatives = !o.smooth_curvature});
+      smoothed = principal_curvatures(mesh, topo, n, CurvatureOptions{.derivatives = !o.smooth_curvature, .areas = &areas});
     } else {
       smoothed = curvature;
     }
     if (o.smooth_curvature) {
       if (grid) grid->smooth_curvature(smoothed);
-      rings([&](double r) { smooth_curvature(mesh, topo, smoothed, r); });
+      rings([&](double r) { smooth_curvature(mesh, topo, smoothed, r, va); });
       report(0.4);
-      curvature_derivatives(mesh, topo, smoothed);
+      curvature_derivatives(mesh, topo, smoothed, &areas);
       report(0.6);
     }
     if (o.smooth_derivatives) {
       if (grid) grid->smooth_curvature_derivatives(smoothed);
-      rings([&](double r) { smooth_curvature_derivatives(mesh, topo, smoothed, r); });
+      rings([&](double r) { smooth_curvature_derivatives(mesh, topo, smoothed, r, va); });
       report(0.8);
     }
     c = &smoothed;

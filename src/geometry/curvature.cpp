@@ -122,7 +122,10 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
     if (!normals[v].allFinite() || std::fabs(normals[v].norm() - 1.0) > 1e-6)
       throw InputError("geometry/curvature", "normal " + std::to_string(v), "not a finite unit vector");
 
-  const PointAreas areas = point_areas(mesh, topo);
+  if (options.areas && (options.areas->corner.size() != size_t(nt) || options.areas->vertex.size() != size_t(nv)))
+    throw InputError("geometry/curvature", "options.areas", "do not match the mesh");
+  const PointAreas own = options.areas ? PointAreas{} : point_areas(mesh, topo);
+  const PointAreas& areas = options.areas ? *options.areas : own;
   // Frames are recomputed where needed rather than stored: fresh memory is the slow part here.
   std::vector<std::array<double, 3>> face_ii(nt);  // (L, M, N) in (t, b)
   std::vector<char> face_ok(nt, 0);
@@ -192,12 +195,15 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
   return c;
 }
 
-void curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& c) {
+void curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& c, const PointAreas* areas) {
   detail::check_mesh_topology(mesh, topo, "geometry/curvature");
   const size_t nv = mesh.positions.size();
   if (c.k1.size() != nv || c.k2.size() != nv || c.d1.size() != nv || c.d2.size() != nv)
     throw InputError("geometry/curvature", "curvature_derivatives", "curvature does not match the mesh");
-  derivatives(mesh, topo, point_areas(mesh, topo), c);
+  if (areas && (areas->corner.size() != size_t(mesh.num_triangles()) || areas->vertex.size() != nv))
+    throw InputError("geometry/curvature", "areas", "do not match the mesh");
+  if (areas) derivatives(mesh, topo, *areas, c);
+  else derivatives(mesh, topo, point_areas(mesh, topo), c);
 }
 
 std::vector<double> mean_curvature(const Curvature& curvature) {

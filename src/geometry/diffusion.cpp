@@ -40,9 +40,11 @@ struct Plan {
   int passes = 0;
 };
 
-Plan plan(const Mesh& mesh, const Topology& topo, double sigma) {
+Plan plan(const Mesh& mesh, const Topology& topo, double sigma, const std::vector<double>* vertex_areas = nullptr) {
   Plan p;
-  p.area = point_areas(mesh, topo).vertex;
+  if (vertex_areas && vertex_areas->size() != mesh.positions.size())
+    throw InputError("geometry/diffusion", "vertex_areas", "expected one per vertex");
+  p.area = vertex_areas ? *vertex_areas : point_areas(mesh, topo).vertex;
   const int nv = mesh.num_vertices();
   // Per vertex in parallel, then the kept ones in vertex order, as a serial loop would push them.
   std::vector<double> var(nv);
@@ -92,9 +94,9 @@ void pass(const Topology& topo, const std::vector<double>& area, int nv, Gather&
 }
 
 std::vector<Vec3> smooth_vectors(const Mesh& mesh, const Topology& topo, std::vector<Vec3> f, double sigma,
-                                 bool normalize) {
+                                 bool normalize, const std::vector<double>* vertex_areas = nullptr) {
   if (sigma <= 0) return f;
-  const Plan p = plan(mesh, topo, sigma);
+  const Plan p = plan(mesh, topo, sigma, vertex_areas);
   std::vector<Vec3> next(f.size());
   for (int k = 0; k < p.passes; ++k) {
     pass<Vec3>(
@@ -114,19 +116,19 @@ std::vector<Vec3> smooth_vectors(const Mesh& mesh, const Topology& topo, std::ve
 
 }  // namespace
 
-int smoothing_passes(const Mesh& mesh, const Topology& topo, double sigma) {
+int smoothing_passes(const Mesh& mesh, const Topology& topo, double sigma, const std::vector<double>* vertex_areas) {
   detail::check_mesh_topology(mesh, topo, "geometry/diffusion");
   check_sigma(sigma, "smoothing_passes");
-  return sigma > 0 ? plan(mesh, topo, sigma).passes : 0;
+  return sigma > 0 ? plan(mesh, topo, sigma, vertex_areas).passes : 0;
 }
 
 std::vector<Vec3> smooth_normals(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals,
-                                 double sigma) {
+                                 double sigma, const std::vector<double>* vertex_areas) {
   detail::check_mesh_topology(mesh, topo, "geometry/diffusion");
   check_sigma(sigma, "smooth_normals");
   if (normals.size() != mesh.positions.size())
     throw InputError("geometry/diffusion", "normals", "expected one per vertex");
-  return smooth_vectors(mesh, topo, normals, sigma, true);
+  return smooth_vectors(mesh, topo, normals, sigma, true, vertex_areas);
 }
 
 std::vector<Vec3> smooth_positions(const Mesh& mesh, const Topology& topo, double sigma) {
@@ -179,12 +181,13 @@ void tensor_pass(const Topology& topo, const std::vector<double>& area, const st
 
 }  // namespace
 
-void smooth_curvature(const Mesh& mesh, const Topology& topo, Curvature& c, double sigma) {
+void smooth_curvature(const Mesh& mesh, const Topology& topo, Curvature& c, double sigma,
+                      const std::vector<double>* vertex_areas) {
   detail::check_mesh_topology(mesh, topo, "geometry/diffusion");
   check_sigma(sigma, "smooth_curvature");
   check_curvature(mesh, c, false);
   if (sigma <= 0) return;
-  const Plan p = plan(mesh, topo, sigma);
+  const Plan p = plan(mesh, topo, sigma, vertex_areas);
   if (p.passes == 0) return;
   const int nv = mesh.num_vertices();
   // The tensors are smoothed in the fixed frames (d1, d2), diagonalized once at the end.
@@ -209,12 +212,13 @@ void smooth_curvature(const Mesh& mesh, const Topology& topo, Curvature& c, doub
   });
 }
 
-void smooth_curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& c, double sigma) {
+void smooth_curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& c, double sigma,
+                                  const std::vector<double>* vertex_areas) {
   detail::check_mesh_topology(mesh, topo, "geometry/diffusion");
   check_sigma(sigma, "smooth_curvature_derivatives");
   check_curvature(mesh, c, true);
   if (sigma <= 0) return;
-  const Plan p = plan(mesh, topo, sigma);
+  const Plan p = plan(mesh, topo, sigma, vertex_areas);
   if (p.passes == 0) return;
   using D4 = std::array<double, 4>;
   std::vector<D4> next(c.dcurv.size());

@@ -129,7 +129,8 @@ struct GridSmoother::Impl {
   }
 };
 
-GridSmoother::GridSmoother(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals, double sigma)
+GridSmoother::GridSmoother(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals, double sigma,
+                           const std::vector<double>* vertex_areas)
     : impl_(std::make_unique<Impl>()) {
   const char* where = "geometry/grid_smoothing";
   detail::check_mesh_topology(mesh, topo, where);
@@ -137,7 +138,9 @@ GridSmoother::GridSmoother(const Mesh& mesh, const Topology& topo, const std::ve
   if (normals.size() != mesh.positions.size()) throw InputError(where, "normals", "expected one per vertex");
   Impl& g = *impl_;
   g.nv = mesh.num_vertices();
-  g.area = point_areas(mesh, topo).vertex;
+  if (vertex_areas && vertex_areas->size() != mesh.positions.size())
+    throw InputError(where, "vertex_areas", "expected one per vertex");
+  g.area = vertex_areas ? *vertex_areas : point_areas(mesh, topo).vertex;
   if (g.nv == 0) return;
   Vec3 lo = mesh.positions[0], hi = lo;
   for (const Vec3& p : mesh.positions)

@@ -76,6 +76,9 @@ struct Colorizer::Impl {
   std::vector<double> penalty;         // #E P (Eq. 7); zeros until Full is computed
   PropagationWeights basic_weights, full_weights;
   std::unique_ptr<FeatureLineFieldSolver> field_solver;  // keeps its analysis for new feature lines
+  // During preprocessing: the background analysis's propagator (its order serves the field's
+  // solver when that is built in the field stage, above kKeepFieldSolverVertices), else null.
+  const LabelPropagator* analyzed = nullptr;
   std::unique_ptr<LabelPropagator> propagator;
   Method active = Method::Basic;  // whose weights the propagator holds
   LabelProbabilities last;
@@ -205,9 +208,16 @@ struct Colorizer::Impl {
     for (int t : feature_triangles) valleys[t] = 1;
     timings.field = timed("field", [&] {
       std::vector<int> dropped_order;  // the order of a propagator dropped for the field's factorization
-      if (!field_solver) {
+      // No valley triangle: the field is 0 everywhere (what the solver returns when nothing is
+      // fixed), and no solver is built for it (above 1M vertices its Laplacian and analysis cost
+      // ~5 s of CPU at 6.4M faces, where the detected valleys are empty).
+      const bool any_valley = std::find(valleys.begin(), valleys.end(), char(1)) != valleys.end();
+      if (!any_valley) {
+        field.assign(mesh.num_vertices(), Vec3::Zero());
+      } else if (!field_solver) {
         // The propagation system has the pattern of this Laplacian: its fill-reducing order serves both.
-        std::vector<int> order = propagator ? propagator->ordering() : std::vector<int>{};
+        const LabelPropagator* ordered = propagator ? propagator.get() : analyzed;
+        std::vector<int> order = ordered ? ordered->ordering() : std::vector<int>{};
         // Above 1M vertices (the solver was dropped after the preprocessing's field): the full
         // method's propagator holds a factor as large as the field's, stale once the field changes
         // (the weights change with it, so the next solve refactorizes anyway). It leaves before the
@@ -222,7 +232,7 @@ struct Colorizer::Impl {
       }
       // A hand-drawn line after preprocessing: an update of the field's factorization (exact), unless
       // every solve is to refactorize.
-      field = field_solver->solve(valleys, options.solver.incremental).field;
+      if (any_valley) field = field_solver->solve(valleys, options.solver.incremental).field;
       if (mesh.num_vertices() > kKeepFieldSolverVertices) field_solver.reset();
       if (!dropped_order.empty()) {  // the symbolic analysis only: its numeric memory comes with the next solve
         PropagationOptions po = options.solver;
@@ -348,7 +358,10 @@ struct Colorizer::Impl {
         PropagationWeights uniform;
         uniform.edge.assign(topo.edges.size(), 1.0);
         a.propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), std::move(uniform), options.solver);
-        if (full) field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field, a.propagator->ordering());
+        // Above 1M vertices the field's solver is dropped once the field is solved: it is built in
+        // the field stage, and only when valleys fix vertices (none do at 6.4M faces).
+        if (full && mesh.num_vertices() <= kKeepFieldSolverVertices)
+          field_solver = std::make_unique<FeatureLineFieldSolver>(mesh, topo, options.field, a.propagator->ordering());
       } catch (...) {
         a.error = std::current_exception();
       }
@@ -407,7 +420,12 @@ struct Colorizer::Impl {
     timings.curvature = timed("curvature", [&] { compute_curvature(full); });
     compute_similarity();
     timings.weights = timed(nullptr, [&] { compute_basic_weights(); });  // both methods keep theirs
-    if (full) compute_full([&] { analysis.wait(); });  // the field is analyzed in that thread
+    if (full)  // the field is analyzed in that thread (up to 1M vertices), else with its order
+      compute_full([&] {
+        analysis.wait();
+        analyzed = analysis.propagator.get();
+      });
+    analyzed = nullptr;
     timings.weights += timed("weights", [&] {
       analysis.wait();
       if (analysis.propagator) {

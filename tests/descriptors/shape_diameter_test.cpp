@@ -80,6 +80,41 @@ TEST(ShapeDiameter, IsTheLocalDiameterOfEachCylinder) {
   EXPECT_GT(thin, 0);
 }
 
+TEST(ShapeDiameter, EveryRayFindsTheSpheresFarSide) {
+  // On a sphere of radius R a ray from a surface point at angle θ to the inward normal leaves
+  // through the far side after the chord 2R cos θ. The 16 rays have cos θ_i = 1 − (i + ½)/16 ·
+  // (1 − cos 60°); their median (the 9th shortest) is the chord of i = 7: 2R · 0.765625. Every
+  // vertex casts and nothing is smoothed, so each value is one vertex's own rays through the ray
+  // tree: a triangle the tree lost would leave a ray without a hit or with a farther one.
+  constexpr double R = 1.5;
+  constexpr int rings = 64, segments = 128;
+  std::vector<Vec3> pos = {Vec3(0, 0, R)};
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      pos.emplace_back(R * std::sin(th) * std::cos(ph), R * std::sin(th) * std::sin(ph), R * std::cos(th));
+    }
+  pos.emplace_back(0, 0, -R);
+  const int south = static_cast<int>(pos.size()) - 1;
+  auto at = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  std::vector<Tri> tris;
+  for (int j = 0; j < segments; ++j) {
+    tris.push_back({0, at(1, j), at(1, j + 1)});
+    for (int i = 1; i + 1 < rings; ++i)
+      tris.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)}), tris.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    tris.push_back({at(rings - 1, j), south, at(rings - 1, j + 1)});
+  }
+  const Mesh m = Mesh::from_triangles(std::move(pos), std::move(tris));
+  const Topology t = build_topology(m);
+  ShapeDiameterOptions o;
+  o.max_samples = m.num_vertices();
+  o.smoothing_passes = 0;
+  const std::vector<double> sdf = shape_diameter(m, t, vertex_normals(m, t), o);
+  ASSERT_EQ(sdf.size(), m.positions.size());
+  const double expected = 2 * R * (1.0 - 7.5 / 16.0 * (1.0 - std::cos(M_PI / 3)));
+  for (int v = 0; v < m.num_vertices(); ++v) EXPECT_NEAR(sdf[v], expected, 0.005 * expected) << "vertex " << v;
+}
+
 TEST(ShapeDiameter, SampledVerticesGiveTheSameDiameters) {
   const Mesh m = stepped_cylinder();
   const Topology t = build_topology(m);

@@ -218,7 +218,7 @@ TEST(LabelRefinement, PartCuesInTheCutCostsMoveTheBorderToAShallowGroove) {
   EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
   MinimaOptions mo;
   mo.strength = 3;
-  const std::vector<double> f = minima_factors(m, t, principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{false}), mo);
+  const std::vector<double> f = minima_factors(m, t, principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{.derivatives = false}), mo);
   const std::vector<int> after = refine_face_labels(m, t, lp, before, o, f);
   // The border follows the groove to within its cells (0.25 wide): the triangles of the column
   // just left of x = 6 may go either way (the data term leans them to label 1).

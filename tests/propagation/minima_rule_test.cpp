@@ -17,7 +17,7 @@ using namespace polychrome;
 TEST(MinimaRule, MarksTheTroughsBottomLineOnly) {
   const Mesh m = test::height_field(40, 40, 2.0, 2.0, [](double x, double) { return (x - 1) * (x - 1); });
   const Topology t = build_topology(m);
-  const Curvature c = principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{false});
+  const Curvature c = principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{.derivatives = false});
   double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
   for (const Vec3& p : m.positions)
     xmin = std::min(xmin, p.x()), xmax = std::max(xmax, p.x()), ymin = std::min(ymin, p.y()), ymax = std::max(ymax, p.y());

@@ -6,6 +6,7 @@
 #include <array>
 #include <vector>
 
+#include "polychrome/geometry/point_areas.h"
 #include "polychrome/mesh.h"
 #include "polychrome/topology.h"
 
@@ -13,6 +14,9 @@ namespace polychrome {
 
 struct CurvatureOptions {
   bool derivatives = true;  ///< also compute dcurv (the valley test of Sec. 4.2 needs it)
+  /// The mesh's point_areas(), when the caller already has them (null: computed here). A caller
+  /// that fits several times on one mesh (the valleys' refit) computes them once.
+  const PointAreas* areas = nullptr;
 };
 
 /// Per-vertex curvature in the trimesh2 convention (#V entries each).
@@ -37,7 +41,9 @@ Curvature principal_curvatures(const Mesh& mesh, const Topology& topo, const std
 
 /// (Re)computes curvature.dcurv from its k1, k2, d1, d2 (the vertex normal being d1 × d2), e.g.
 /// after smooth_curvature(). Same fit and weights as principal_curvatures().
-void curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& curvature);
+/// areas: the mesh's point_areas() when the caller has them (null: computed here).
+void curvature_derivatives(const Mesh& mesh, const Topology& topo, Curvature& curvature,
+                           const PointAreas* areas = nullptr);
 
 /// #V mean curvature H = (k1 + k2) / 2 (convex positive: 1/r on a sphere of radius r).
 std::vector<double> mean_curvature(const Curvature& curvature);

@@ -28,7 +28,9 @@ class GridSmoother {
   /// σ > 0: the per-axis standard deviation of the Gaussian it approximates (an absolute length).
   /// normals: #V unit normals choosing each vertex's bins (a zero normal uses bin +x).
   /// Throws InputError on a size mismatch or a σ that is not positive and finite.
-  GridSmoother(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals, double sigma);
+  /// vertex_areas: point_areas(mesh).vertex when the caller has them (null: computed here).
+  GridSmoother(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& normals, double sigma,
+               const std::vector<double>* vertex_areas = nullptr);
   ~GridSmoother();
   GridSmoother(const GridSmoother&) = delete;
   GridSmoother& operator=(const GridSmoother&) = delete;
