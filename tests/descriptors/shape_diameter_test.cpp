@@ -86,8 +86,10 @@ TEST(ShapeDiameter, EveryRayFindsTheSpheresFarSide) {
   // (1 − cos 60°); their median (the 9th shortest) is the chord of i = 7: 2R · 0.765625. Every
   // vertex casts and nothing is smoothed, so each value is one vertex's own rays through the ray
   // tree: a triangle the tree lost would leave a ray without a hit or with a farther one.
+  // An odd number of rings: no ring on the equator, whose vertices' first ray would run in the
+  // equator's plane and leave exactly through an edge between two triangles (which both may miss).
   constexpr double R = 1.5;
-  constexpr int rings = 64, segments = 128;
+  constexpr int rings = 63, segments = 128;
   std::vector<Vec3> pos = {Vec3(0, 0, R)};
   for (int i = 1; i < rings; ++i)
     for (int j = 0; j < segments; ++j) {
