@@ -38,6 +38,7 @@ struct ColorizeArgs {
   double shape_diameter_threshold = -1;
   double minima_rule = -1;
   double cut_minima = -1;
+  double minima_across = -1;
   double cut_shape_diameter = -1;
   int shape_diameter_samples = 0;
   std::string cache_dir;
@@ -101,6 +102,7 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.shape_diameter >= 0) opt.shape_diameter.strength = a.shape_diameter;
   if (a.shape_diameter_threshold >= 0) opt.shape_diameter.threshold = a.shape_diameter_threshold;
   if (a.minima_rule >= 0) opt.minima.strength = a.minima_rule;
+  if (a.minima_across >= 0) opt.minima.across = a.minima_across;
   if (a.cut_minima >= 0) opt.refinement.minima = a.cut_minima;
   if (a.cut_shape_diameter >= 0) opt.refinement.shape_diameter = a.cut_shape_diameter;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
@@ -329,6 +331,11 @@ Register reg{{"colorize",
                                "the smaller principal curvature conduct less color; 1 (default) measured best (README, "
                                "\"Quality, measured\"); 0 turns it off")
                     ->check(CLI::NonNegativeNumber);
+                sub.add_option("--minima-across", a->minima_across,
+                               "Minima rule: how much of its weakening depends on the edge's direction, 0-1: 1 "
+                               "weakens only edges across the line of minima (along k_min's direction), so color "
+                               "runs along a groove; 0 (default) weakens every edge at a minimum alike")
+                    ->check(CLI::Range(0.0, 1.0));
                 sub.add_option("--cut-minima", a->cut_minima,
                                "Strength of the minima rule in the border cut's costs (\"fuzzy, then cut\"): cuts "
                                "at negative minima of the smaller principal curvature are cheaper; 0 (default) off")

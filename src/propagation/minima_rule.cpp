@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
 
 #include "polychrome/error.h"
@@ -42,6 +43,8 @@ std::vector<double> minima_factors(const Mesh& mesh, const Topology& topo, const
                                    const MinimaOptions& options) {
   if (!(options.strength >= 0 && std::isfinite(options.strength)))
     throw InputError("propagation/minima_rule", "options.strength", "must be >= 0 and finite");
+  if (!(options.across >= 0 && options.across <= 1))
+    throw InputError("propagation/minima_rule", "options.across", "must be in [0, 1]");
   std::vector<double> f(topo.edges.size(), 1.0);
   if (options.strength == 0) return f;
   const std::vector<double> m = negative_minima(mesh, topo, curvature);
@@ -51,8 +54,23 @@ std::vector<double> minima_factors(const Mesh& mesh, const Topology& topo, const
     if (x > 0) mean += x, ++n;
   if (n == 0) return f;
   mean /= n;
+  // The share of m_v that edge (v, u) counts: (1 − across) + across · cos² of the angle between
+  // the edge's tangential part at v and v's k_min direction (1 where that part vanishes).
+  auto share = [&](int v, int u) {
+    if (options.across == 0 || m[v] == 0) return 1.0;
+    const Vec3& dir = curvature.k1[v] <= curvature.k2[v] ? curvature.d1[v] : curvature.d2[v];
+    const Vec3 n = curvature.d1[v].cross(curvature.d2[v]);
+    const Vec3 e = mesh.positions[u] - mesh.positions[v];
+    const double nn = n.squaredNorm();
+    const Vec3 et = nn > 0 ? Vec3(e - (e.dot(n) / nn) * n) : e;
+    const double len2 = et.squaredNorm(), dn2 = dir.squaredNorm();
+    if (!(len2 > 0) || !(dn2 > 0)) return 1.0;
+    const double c = et.dot(dir);
+    return (1 - options.across) + options.across * std::min(1.0, c * c / (len2 * dn2));
+  };
   tbb::parallel_for(size_t(0), f.size(), [&](size_t e) {
-    f[e] = std::exp(-options.strength * (m[topo.edges[e][0]] + m[topo.edges[e][1]]) / (2 * mean));
+    const int a = topo.edges[e][0], b = topo.edges[e][1];
+    f[e] = std::exp(-options.strength * (share(a, b) * m[a] + share(b, a) * m[b]) / (2 * mean));
   });
   return f;
 }

@@ -53,3 +53,41 @@ TEST(MinimaRule, MarksTheTroughsBottomLineOnly) {
   o.strength = -1;
   EXPECT_THROW(minima_factors(m, t, c, o), InputError);
 }
+
+// The direction-aware factor (MinimaOptions::across) on the same trough: its bottom line x = 1 runs
+// along y, k_min's direction is x. With across = 1 the edges along the line (both ends on it) keep
+// their weight, while with across = 0 they are the weakest of the mesh (both ends minima); the edges
+// that cross the line (from it along x) are weakened the same either way.
+TEST(MinimaRule, AcrossWeakensEdgesAcrossTheLineOfMinimaNotAlongIt) {
+  const int n = 40;
+  const Mesh m = test::height_field(n, n, 2.0, 2.0, [](double x, double) { return (x - 1) * (x - 1); });
+  const Topology t = build_topology(m);
+  const Curvature c = principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{false});
+  const double cell = 2.0 / n;
+  MinimaOptions o;
+  o.strength = 1;
+  const std::vector<double> plain = minima_factors(m, t, c, o);
+  o.across = 1;
+  const std::vector<double> directed = minima_factors(m, t, c, o);
+  auto on_line = [](const Vec3& p) { return std::abs(p.x() - 1) < 1e-9 && p.y() > 0.1 && p.y() < 1.9; };
+  int along = 0, across = 0;
+  for (size_t e = 0; e < t.edges.size(); ++e) {
+    const Vec3& a = m.positions[t.edges[e][0]];
+    const Vec3& b = m.positions[t.edges[e][1]];
+    if (on_line(a) && on_line(b)) {  // along the bottom line
+      ++along;
+      EXPECT_GT(directed[e], 0.95) << "y " << a.y();
+      EXPECT_LT(plain[e], 0.45) << "y " << a.y();
+    } else if ((on_line(a) || on_line(b)) && std::abs(a.y() - b.y()) < 1e-9 && std::abs(std::abs(a.x() - b.x()) - cell) < 1e-9) {
+      ++across;  // from the line along x, across it
+      EXPECT_LT(directed[e], 0.7);
+      EXPECT_NEAR(directed[e], plain[e], 0.02);
+    }
+  }
+  EXPECT_GT(along, 30);
+  EXPECT_GT(across, 60);
+  o.across = 1.5;
+  EXPECT_THROW(minima_factors(m, t, c, o), InputError);
+  o.across = -0.1;
+  EXPECT_THROW(minima_factors(m, t, c, o), InputError);
+}

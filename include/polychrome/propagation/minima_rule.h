@@ -15,6 +15,12 @@ namespace polychrome {
 struct MinimaOptions {
   /// factor = exp(−strength · (m_a + m_b) / (2 mean m)) over an edge (a, b); 0 turns the term off.
   double strength = 1.0;
+  /// How much of the factor depends on the edge's direction, in [0, 1]: at a minimum v the edge
+  /// counts w_v = (1 − across) + across · cos²(e_t, d_min(v)) of m_v, e_t = the edge projected
+  /// onto v's tangent plane, d_min(v) = the principal direction of k_min (across the line of
+  /// minima). 0 = every edge at a minimum alike; 1 = an edge along a groove keeps its weight, one
+  /// across it is weakened fully (so a stroke inside a groove-shaped region spreads along it).
+  double across = 0.0;
 };
 
 /// Per vertex, m_v = −k_min(v) where k_min = min(k1, k2) < 0 is no larger than k_min at the
@@ -22,8 +28,9 @@ struct MinimaOptions {
 /// across the line it lies on), else 0.
 std::vector<double> negative_minima(const Mesh& mesh, const Topology& topo, const Curvature& curvature);
 
-/// #E factors in (0, 1]: exp(−strength · (m_a + m_b) / (2 · mean of m over the minima)); all 1
-/// when strength is 0 or no vertex is a negative minimum.
+/// #E factors in (0, 1]: exp(−strength · (w_a m_a + w_b m_b) / (2 · mean of m over the minima)),
+/// w as MinimaOptions::across says (1 when across is 0); all 1 when strength is 0 or no vertex
+/// is a negative minimum. Throws InputError for a strength < 0 or an across outside [0, 1].
 std::vector<double> minima_factors(const Mesh& mesh, const Topology& topo, const Curvature& curvature,
                                    const MinimaOptions& options);
 
