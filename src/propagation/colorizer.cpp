@@ -169,6 +169,7 @@ struct Colorizer::Impl {
     if (ro.enabled && ro.minima > 0) {
       MinimaOptions mo;
       mo.strength = ro.minima;
+      mo.across = 0;  // a border along a groove cuts the edges along it: every edge at a minimum is cheaper
       cut_factors = minima_factors(mesh, topo, cue_curvature(), mo);
     }
     if (ro.enabled && ro.shape_diameter > 0) {

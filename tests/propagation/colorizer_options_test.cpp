@@ -66,7 +66,7 @@ const std::vector<Change> kApplied = {
     {"shape_diameter.strength", [](ColorizerOptions& o) { o.shape_diameter.strength = 0.5; }},
     {"shape_diameter.threshold", [](ColorizerOptions& o) { o.shape_diameter.threshold = 0.5; }},
     {"minima.strength", [](ColorizerOptions& o) { o.minima.strength = 0.5; }},
-    {"minima.across", [](ColorizerOptions& o) { o.minima.across = 1; }},
+    {"minima.across", [](ColorizerOptions& o) { o.minima.across = 0; }},
     {"refinement.minima", [](ColorizerOptions& o) { o.refinement.minima = 2; }},
     {"refinement.shape_diameter", [](ColorizerOptions& o) { o.refinement.shape_diameter = 1; }},
 };

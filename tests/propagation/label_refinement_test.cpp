@@ -218,6 +218,7 @@ TEST(LabelRefinement, PartCuesInTheCutCostsMoveTheBorderToAShallowGroove) {
   EXPECT_EQ(refine_face_labels(m, t, lp, before, o), before);
   MinimaOptions mo;
   mo.strength = 3;
+  mo.across = 0;  // as the cut's factors (colorizer.cpp): the edges along the groove are the ones cut
   const std::vector<double> f = minima_factors(m, t, principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{false}), mo);
   const std::vector<int> after = refine_face_labels(m, t, lp, before, o, f);
   // The border follows the groove to within its cells (0.25 wide): the triangles of the column

@@ -66,6 +66,7 @@ TEST(MinimaRule, AcrossWeakensEdgesAcrossTheLineOfMinimaNotAlongIt) {
   const double cell = 2.0 / n;
   MinimaOptions o;
   o.strength = 1;
+  o.across = 0;
   const std::vector<double> plain = minima_factors(m, t, c, o);
   o.across = 1;
   const std::vector<double> directed = minima_factors(m, t, c, o);

@@ -13,14 +13,17 @@
 namespace polychrome {
 
 struct MinimaOptions {
-  /// factor = exp(−strength · (m_a + m_b) / (2 mean m)) over an edge (a, b); 0 turns the term off.
-  double strength = 1.0;
+  /// factor = exp(−strength · (w_a m_a + w_b m_b) / (2 mean m)) over an edge (a, b); 0 turns the
+  /// term off. 2 with across = 1 (the defaults since session 7): PSB dev 0.9455 → 0.9470, sweep
+  /// 0.9220 → 0.9231 against strength 1, across 0 (README, "Quality, measured").
+  double strength = 2.0;
   /// How much of the factor depends on the edge's direction, in [0, 1]: at a minimum v the edge
   /// counts w_v = (1 − across) + across · cos²(e_t, d_min(v)) of m_v, e_t = the edge projected
   /// onto v's tangent plane, d_min(v) = the principal direction of k_min (across the line of
-  /// minima). 0 = every edge at a minimum alike; 1 = an edge along a groove keeps its weight, one
-  /// across it is weakened fully (so a stroke inside a groove-shaped region spreads along it).
-  double across = 0.0;
+  /// minima). 0 = every edge at a minimum alike; 1 (default) = an edge along a groove keeps its
+  /// weight, one across it is weakened fully (so a stroke inside a groove-shaped region spreads
+  /// along it).
+  double across = 1.0;
 };
 
 /// Per vertex, m_v = −k_min(v) where k_min = min(k1, k2) < 0 is no larger than k_min at the
