@@ -72,6 +72,7 @@ const std::vector<Change> kApplied = {
     {"shape_diameter.max_samples", [](ColorizerOptions& o) { o.shape_diameter.max_samples = 100; }},
     {"shape_diameter.smoothing_passes", [](ColorizerOptions& o) { o.shape_diameter.smoothing_passes = 2; }},
     {"minima.strength", [](ColorizerOptions& o) { o.minima.strength = 0.5; }},
+    {"minima.across", [](ColorizerOptions& o) { o.minima.across = 0; }},
     {"refinement.minima", [](ColorizerOptions& o) { o.refinement.minima = 2; }},
     {"refinement.shape_diameter", [](ColorizerOptions& o) { o.refinement.shape_diameter = 1; }},
 };
