@@ -159,6 +159,7 @@ struct Result {
   std::vector<int> vertex_labels;     // #V
   std::vector<int> face_labels;       // #F: as propagated, then (once `cut` has run) after the cut
   LabelProbabilities probabilities;   // #V × K
+  Constraints constraints;            // what they were solved for (the cut's stroke guard)
   int labels = 0;
   std::vector<std::string> label_colors;
   mutable std::once_flag cut;
@@ -260,7 +261,7 @@ class Session {
       std::call_once(w.cut, [&] {
         if (w.labels >= 2 && refinement_.enabled)
           w.face_labels = refine_face_labels(colorizer_->mesh(), colorizer_->topology(), w.probabilities, w.face_labels,
-                                             refinement_, colorizer_->cut_factors());
+                                             refinement_, colorizer_->cut_factors(), &w.constraints);
       });
     }
     const int* data = r->face_labels.data();
@@ -307,6 +308,7 @@ class Session {
         r->labels = k.num_labels();
         r->label_colors = k.label_colors;
         r->probabilities = c.last_probabilities();
+        r->constraints = std::move(k);
       }
     }
     r->colors = color_bytes(out.vertex_colors);

@@ -182,7 +182,7 @@ struct Session::Impl {
   struct ProbabilitiesAt {
     std::shared_ptr<const LabelProbabilities> input;
     LabelProbabilities proxy;
-    Constraints constraints;  ///< the input's (through a proxy)
+    Constraints constraints;  ///< the input's (through a proxy), the solve's at full resolution
     const ProxyColorizer* proxied = nullptr;
     /// At input resolution; call without the lock (the proxy's preview is transferred here).
     const LabelProbabilities& get() {
@@ -195,6 +195,7 @@ struct Session::Impl {
     ProbabilitiesAt at;
     if (!proxied) {
       at.input = std::make_shared<const LabelProbabilities>(colorizer->last_probabilities());
+      at.constraints = constraints;
     } else if (shown_band) {
       at.input = full_probabilities;
       at.constraints = proxied->constraints();
@@ -236,6 +237,7 @@ struct Session::Impl {
   bool colored = false;
   std::string solve_error;
   int constrained_vertices = 0, labels = 0, uncolored_vertices = 0;
+  Constraints constraints;  // of the current full-resolution solve (the cut's stroke guard)
   double solve_seconds = 0;
   std::vector<int> feature_triangles;  // what the colorizer was last given
   // #F of the current solve (empty without strokes), as propagated. Through a proxy the preview's
@@ -303,7 +305,7 @@ struct Session::Impl {
         if (propagate) propagated = coloring_from_probabilities(input, probabilities->constraints, lp, true).face_labels;
         if (hook) hook(at_version);
         promise.set_value(std::make_shared<const std::vector<int>>(
-            refine_face_labels(input, topology, lp, propagated, options, cut_factors)));
+            refine_face_labels(input, topology, lp, propagated, options, cut_factors, &probabilities->constraints)));
       } catch (...) {
         promise.set_exception(std::current_exception());
       }
@@ -380,6 +382,7 @@ struct Session::Impl {
         labels = k.num_labels();
         uncolored_vertices = out.uncolored_vertices;
         solve_seconds = out.solve_seconds;
+        constraints = std::move(k);
       }
       colored = true;
       solve_error.clear();

@@ -39,6 +39,7 @@ struct ColorizeArgs {
   double minima_rule = -1;
   double cut_minima = -1;
   double cut_shape_diameter = -1;
+  double cut_stroke_guard = -1;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -103,6 +104,7 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.minima_rule >= 0) opt.minima.strength = a.minima_rule;
   if (a.cut_minima >= 0) opt.refinement.minima = a.cut_minima;
   if (a.cut_shape_diameter >= 0) opt.refinement.shape_diameter = a.cut_shape_diameter;
+  if (a.cut_stroke_guard >= 0) opt.refinement.stroke_guard = a.cut_stroke_guard;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -336,6 +338,10 @@ Register reg{{"colorize",
                 sub.add_option("--cut-shape-diameter", a->cut_shape_diameter,
                                "Strength of the shape-diameter term in the border cut's costs: cuts across fast "
                                "changes of the local diameter are cheaper; 0 (default) off")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
+                               "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "
+                               "border cut (README, \"Strokes a user needs\"); 0 off")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--proxy", a->proxy,
                                "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "

@@ -32,7 +32,8 @@ struct ServeArgs {
   std::string mesh, scribbles, host = "127.0.0.1", session_dir, web_dir;
   std::string proxy = "auto";  // auto | off | a face count | a fraction below 1
   int port = 8765;
-  bool basic = false, log = false;
+  bool basic = false, log = false, no_refinement = false;
+  double cut_stroke_guard = -1;
 };
 
 int g_signal_pipe[2] = {-1, -1};
@@ -89,6 +90,8 @@ int run_serve(const ServeArgs& a) {
   so.mesh_name = fs::path(mesh_path).stem().string();
   so.session_dir = dir;
   so.colorizer.method = a.basic ? Method::Basic : Method::Full;
+  if (a.no_refinement) so.colorizer.refinement.enabled = false;
+  if (a.cut_stroke_guard >= 0) so.colorizer.refinement.stroke_guard = a.cut_stroke_guard;
   so.colorizer.progress = stderr_progress(common().quiet);
   so.proxy_faces = proxy_faces;
   // For the browser tests only: hold each full-resolution band this long, so that the page's
@@ -173,6 +176,12 @@ Register reg{{"serve",
                                "source tree's web/dist)");
                 sub.add_flag("--basic", a->basic, "Start with the Section 3 method (the app can switch)");
                 sub.add_flag("--log", a->log, "One line per request on stderr");
+                sub.add_flag("--no-refinement", a->no_refinement,
+                             "Face labels (/api/face-labels, region exports) as propagated, without the border cut");
+                sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
+                               "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "
+                               "border cut (as colorize's option); 0 off")
+                    ->check(CLI::NonNegativeNumber);
                 sub.add_option("--proxy", a->proxy,
                                "Work through a simplified proxy (README, \"The interactive app\"): 'auto' (default) "
                                "above 1M triangles or when the full resolution does not fit in memory (a 400K-face "

@@ -78,7 +78,7 @@ struct ProxyColorizer::Impl {
   Coloring finish(double seconds, bool face_labels = true) {
     Coloring out = coloring_from_probabilities(*mesh, constraints, lp, face_labels);
     if (face_labels && options.refinement.enabled && topo)
-      out.face_labels = refine_face_labels(*mesh, *topo, lp, out.face_labels, options.refinement);
+      out.face_labels = refine_face_labels(*mesh, *topo, lp, out.face_labels, options.refinement, {}, &constraints);
     out.solve_seconds = seconds;
     return out;
   }
@@ -267,7 +267,7 @@ Coloring refine_from(const Mesh& mesh, const Proxy& proxy, const TransferMap& ma
                                       full ? field_at : FieldAt{}, stats);
   Coloring out = coloring_from_probabilities(mesh, constraints, lp, true);
   if (options.refinement.enabled && topo)
-    out.face_labels = refine_face_labels(mesh, *topo, lp, out.face_labels, options.refinement);
+    out.face_labels = refine_face_labels(mesh, *topo, lp, out.face_labels, options.refinement, {}, &constraints);
   out.solve_seconds = seconds_since(t0);
   *probabilities = std::move(lp);
   return out;

@@ -569,7 +569,8 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   Coloring out = s.coloring(constraints, s.last);
   // Face labels snapped to the best border in the fuzzy band (label_refinement.h).
   if (s.options.refinement.enabled)
-    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement, s.cut_factors);
+    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement, s.cut_factors,
+                                         &constraints);
   out.solve_seconds = seconds_since(t0);
   out.approximate = s.last.approximate;
   return out;

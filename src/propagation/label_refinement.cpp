@@ -100,7 +100,7 @@ std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs
 
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
                                     const std::vector<int>& face_labels, const RefinementOptions& options,
-                                    const std::vector<double>& cut_factors) {
+                                    const std::vector<double>& cut_factors, const Constraints* strokes) {
   const int nf = mesh.num_faces(), K = lp.num_labels;
   if (static_cast<int>(face_labels.size()) != nf)
     throw InputError(kWhere, "face labels", std::to_string(face_labels.size()) + " for " + std::to_string(nf) + " faces");
@@ -108,6 +108,14 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     throw InputError(kWhere, "probabilities", "sizes do not match the mesh");
   if (!cut_factors.empty() && cut_factors.size() != topo.edges.size())
     throw InputError(kWhere, "cut factors", std::to_string(cut_factors.size()) + " for " + std::to_string(topo.edges.size()) + " edges");
+  if (strokes) {
+    if (strokes->vertices.size() != strokes->labels.size())
+      throw InputError(kWhere, "strokes", "vertices and labels differ in number");
+    for (size_t i = 0; i < strokes->vertices.size(); ++i)
+      if (strokes->vertices[i] < 0 || strokes->vertices[i] >= mesh.num_vertices() || strokes->labels[i] < 0 ||
+          strokes->labels[i] >= K)
+        throw InputError(kWhere, "strokes", "a constrained vertex or its label is out of range");
+  }
   if (!options.enabled || K < 2) return face_labels;
   // Per face: mean propagated values, its two leading labels and their margin.
   std::vector<int> first_label(nf, -1), second_label(nf, -1);
@@ -182,14 +190,18 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
   const double unit = total_area > 0 && num_dual > 0 ? (total_len / num_dual) / (total_area / nf) : 0.0;
   std::vector<char> fuzzy(nf, 0);
   for (int f = 0; f < nf; ++f) fuzzy[f] = first_label[f] >= 0 && margin[f] < options.band;
-  if (options.reach > 0) {  // bound the band: faces within reach of the propagated border
-    std::vector<Vec3> centroid(nf, Vec3::Zero());
+  const bool guard = strokes && options.stroke_guard > 0 && !strokes->vertices.empty();
+  std::vector<Vec3> centroid;
+  if (options.reach > 0 || guard) {
+    centroid.assign(nf, Vec3::Zero());
     tbb::parallel_for(tbb::blocked_range<int>(0, nf, 16384), [&](const tbb::blocked_range<int>& r) {
       for (int f = r.begin(); f < r.end(); ++f) {
         for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q) centroid[f] += mesh.positions[mesh.face_vertices[q]];
         centroid[f] /= std::max(1, mesh.face_size(f));
       }
     });
+  }
+  if (options.reach > 0) {  // bound the band: faces within reach of the propagated border
     std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
@@ -213,6 +225,31 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     }
     for (int f = 0; f < nf; ++f)
       if (dist[f] > reach) fuzzy[f] = 0;
+  }
+  if (guard) {  // faces near a stroke of their own (propagated) label are sure
+    std::vector<int> scribbled(mesh.num_vertices(), -1);
+    for (size_t i = 0; i < strokes->vertices.size(); ++i) scribbled[strokes->vertices[i]] = strokes->labels[i];
+    std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (int f = 0; f < nf; ++f)
+      for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q)
+        if (face_labels[f] >= 0 && scribbled[mesh.face_vertices[q]] == face_labels[f] && dist[f] > 0)
+          dist[f] = 0, queue.push({0.0, f});
+    const double radius = options.stroke_guard * std::sqrt(total_area);
+    while (!queue.empty()) {
+      const auto [d0, f] = queue.top();
+      queue.pop();
+      if (d0 > dist[f]) continue;
+      for (int i = adj_offset[f]; i < adj_offset[f + 1]; ++i) {
+        const int g = adj_face[i];
+        if (face_labels[g] != face_labels[f]) continue;
+        const double nd = d0 + (centroid[f] - centroid[g]).norm();
+        if (nd < dist[g] && nd <= radius) dist[g] = nd, queue.push({nd, g});
+      }
+    }
+    for (int f = 0; f < nf; ++f)
+      if (dist[f] <= radius) fuzzy[f] = 0;
   }
   // Per pair of labels (a, b), a < b: its fuzzy faces, in face order.
   auto pair_of = [&](int f) { return std::min(first_label[f], second_label[f]) * K + std::max(first_label[f], second_label[f]); };

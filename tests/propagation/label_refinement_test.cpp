@@ -253,3 +253,46 @@ TEST(LabelRefinement, TheColorizerHandsTheCutItsPartCuesOnlyWhenAsked) {
   }
   EXPECT_LT(*std::min_element(f.begin(), f.end()), 0.2);
 }
+
+TEST(LabelRefinement, TheStrokeGuardKeepsFacesNearAStrokeOfTheirLabel) {
+  // The crease plate of BorderSnapsToTheConcaveCreaseInsideTheFuzzyBand: the propagation's
+  // border at x = 5, a valley at x = 6; without the guard the cut moves the border to the valley
+  // (faces in 5..6 become label 0). A stroke of label 1 along the vertex column x = 5.5 (inside
+  // that strip) guards the faces around it: with a guard of 0.05 × sqrt(20) ≈ 0.22 (less than a
+  // cell, 0.5) the faces touching x = 5.5 (all of 5..6) are sure label 1 and the border does not move
+  // toward the stroke.
+  Mesh m = folded_plate(6, 1);
+  Topology t = build_topology(m);
+  LabelProbabilities lp = ramp(m);
+  const std::vector<int> before = argmax_faces(m, lp);
+  RefinementOptions o;  // the default data term: flat cuts across the plate all cost the same
+  o.reach = 0;
+  Constraints strokes;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    if (std::abs(m.positions[v].x() - 5.5) < 1e-9) strokes.vertices.push_back(v), strokes.labels.push_back(1);
+    if (std::abs(m.positions[v].x() - 1.0) < 1e-9) strokes.vertices.push_back(v), strokes.labels.push_back(0);
+  }
+  const std::vector<int> cut = refine_face_labels(m, t, lp, before, o, {}, &strokes);  // the guard off (0)
+  for (int f = 0; f < m.num_faces(); ++f) EXPECT_EQ(cut[f], face_x(m, f) > 6 ? 1 : 0) << f;
+  o.stroke_guard = 0.05;
+  const std::vector<int> guarded = refine_face_labels(m, t, lp, before, o, {}, &strokes);
+  for (int f = 0; f < m.num_faces(); ++f)  // (left of 5, where cuts tie, the border may move away from the stroke)
+    if (face_x(m, f) > 5) {
+      EXPECT_EQ(guarded[f], 1) << f << " at x " << face_x(m, f);
+    }
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), cut);  // no strokes given: no guard
+  // A stroke only guards faces of its own label: label 1's stroke moved into label 0's side
+  // (x = 4.5) guards nothing there, and the cut moves the border to the valley again.
+  Constraints inside;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (std::abs(m.positions[v].x() - 4.5) < 1e-9) inside.vertices.push_back(v), inside.labels.push_back(1);
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o, {}, &inside), cut);
+  // Constraints out of range are an input error.
+  Constraints bad;
+  bad.vertices = {m.num_vertices()};
+  bad.labels = {0};
+  EXPECT_THROW(refine_face_labels(m, t, lp, before, o, {}, &bad), InputError);
+  bad.vertices = {0};
+  bad.labels = {2};
+  EXPECT_THROW(refine_face_labels(m, t, lp, before, o, {}, &bad), InputError);
+}

@@ -10,6 +10,7 @@
 #include "polychrome/mesh.h"
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/label_propagation.h"
+#include "polychrome/scribbles/scribble_constraints.h"
 #include "polychrome/topology.h"
 
 namespace polychrome {
@@ -47,6 +48,11 @@ struct RefinementOptions {
   /// band they only move a border to a nearby cue; the propagation's weights are not touched.
   double minima = 0.0;
   double shape_diameter = 0.0;
+  /// Faces near a stroke keep its label: a face labeled L as propagated that lies within
+  /// stroke_guard × sqrt(the mesh's area) of a scribbled vertex of label L (along face centroids,
+  /// through faces labeled L) is sure L, so the cut cannot move a border back toward a stroke
+  /// nearer than that. Needs the strokes (refine_face_labels' `strokes`); 0: off.
+  double stroke_guard = 0.0;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
@@ -58,9 +64,11 @@ std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs
 /// are a and b are relabeled by a minimum cut between the sure a faces and the sure b faces next
 /// to them. Faces of the band touching neither keep `face_labels`. #F in, #F out.
 /// `cut_factors`: #E factors multiplied into the cut costs (the part cues above, computed by the
-/// caller, who holds the curvature: Colorizer::cut_factors); empty: none.
+/// caller, who holds the curvature: Colorizer::cut_factors); empty: none. `strokes`: the
+/// constraints `lp` was solved for (their labels are lp's), for RefinementOptions::stroke_guard;
+/// null: no guard.
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
                                     const std::vector<int>& face_labels, const RefinementOptions& options,
-                                    const std::vector<double>& cut_factors = {});
+                                    const std::vector<double>& cut_factors = {}, const Constraints* strokes = nullptr);
 
 }  // namespace polychrome
