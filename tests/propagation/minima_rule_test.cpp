@@ -62,7 +62,7 @@ TEST(MinimaRule, AcrossWeakensEdgesAcrossTheLineOfMinimaNotAlongIt) {
   const int n = 40;
   const Mesh m = test::height_field(n, n, 2.0, 2.0, [](double x, double) { return (x - 1) * (x - 1); });
   const Topology t = build_topology(m);
-  const Curvature c = principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{false});
+  const Curvature c = principal_curvatures(m, t, vertex_normals(m, t), CurvatureOptions{.derivatives = false});
   const double cell = 2.0 / n;
   MinimaOptions o;
   o.strength = 1;
