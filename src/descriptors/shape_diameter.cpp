@@ -15,6 +15,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "polychrome/error.h"
+#include "../geometry/morton_code.h"
 
 namespace polychrome {
 
@@ -68,7 +69,7 @@ class RayTree {
         if (c.allFinite())
           for (int a = 0; a < 3; ++a) {
             const double u = std::clamp((c[a] - cbox.lo[a]) / extent[a], 0.0, 1.0);
-            code |= spread_bits(static_cast<uint64_t>(u * double(kMortonCells - 1))) << a;
+            code |= detail::spread_bits(static_cast<uint64_t>(u * double(kMortonCells - 1))) << a;
           }
         key[t] = {code, t};
       }
@@ -155,17 +156,6 @@ class RayTree {
     int first = 0;  ///< leaf: the first entry of order_; inner: the left child (right = first + 1)
     int count = 0;  ///< leaf: the number of triangles; inner: 0
   };
-
-  /// x's bits moved to every third position (the Morton code's interleaving of 21-bit coordinates).
-  static uint64_t spread_bits(uint64_t x) {
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffULL;
-    x = (x | x << 16) & 0x1f0000ff0000ffULL;
-    x = (x | x << 8) & 0x100f00f00f00f00fULL;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-    x = (x | x << 2) & 0x1249249249249249ULL;
-    return x;
-  }
 
   /// Where the ray enters the node's box (0 when it starts inside), INFINITY when it misses it.
   static double box_entry(const Node& n, const Vec3& o, const Vec3& inv) {

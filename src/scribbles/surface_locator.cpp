@@ -23,6 +23,7 @@
 #include <Eigen/Geometry>
 
 #include "polychrome/scribbles/surface_locator.h"
+#include "../geometry/morton_code.h"
 
 namespace polychrome {
 
@@ -168,17 +169,6 @@ struct SurfaceLocator::Impl {
   void build();
 };
 
-// Spreads the low 21 bits of x to every third bit (Morton code helper).
-std::uint64_t spread_bits(std::uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
-
 // Linear BVH (Lauterbach et al. 2009): sort the triangles by the Morton code of their centroid,
 // split each range where the highest differing code bit changes (in the middle when all codes
 // are equal), then compute the boxes bottom-up. One sort and linear passes: ~0.1 s for 400K
@@ -204,7 +194,7 @@ void SurfaceLocator::Impl::build() {
     for (int k = 0; k < 3; ++k) {
       double q = (centroid[t][k] - cbox.lo[k]) * scale[k];
       q = std::isfinite(q) ? std::clamp(q, 0.0, 2097151.0) : 0.0;  // NaN positions: any cell
-      code |= spread_bits(static_cast<std::uint64_t>(q)) << k;
+      code |= detail::spread_bits(static_cast<std::uint64_t>(q)) << k;
     }
     keys[t] = {code, t};
   }
