@@ -201,10 +201,27 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       }
     });
   }
+  // Dijkstra over face centroids from the faces `dist` seeds (also pushed on `queue`), up to
+  // `bound`: faces beyond it keep their distance (infinity) and are not expanded; within_label
+  // spreads only between faces of the same label.
+  using Item = std::pair<double, int>;
+  using Queue = std::priority_queue<Item, std::vector<Item>, std::greater<Item>>;
+  auto spread = [&](std::vector<double>& dist, Queue& queue, double bound, bool within_label) {
+    while (!queue.empty()) {
+      const auto [d0, f] = queue.top();
+      queue.pop();
+      if (d0 > dist[f] || d0 > bound) continue;
+      for (int i = adj_offset[f]; i < adj_offset[f + 1]; ++i) {
+        const int g = adj_face[i];
+        if (within_label && face_labels[g] != face_labels[f]) continue;
+        const double nd = d0 + (centroid[f] - centroid[g]).norm();
+        if (nd < dist[g] && nd <= bound) dist[g] = nd, queue.push({nd, g});
+      }
+    }
+  };
   if (options.reach > 0) {  // bound the band: faces within reach of the propagated border
     std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    Queue queue;
     for (size_t e = 0; e < ne; ++e)
       if (dual_f[e] >= 0 && face_labels[dual_f[e]] != face_labels[dual_g[e]]) {
         const double h = 0.5 * (centroid[dual_f[e]] - centroid[dual_g[e]]).norm();
@@ -212,17 +229,7 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
           if (h < dist[f]) dist[f] = h, queue.push({h, f});
       }
     const double reach = options.reach * std::sqrt(total_area);
-    while (!queue.empty()) {
-      const auto [d0, f] = queue.top();
-      queue.pop();
-      if (d0 > dist[f] || d0 > reach) continue;
-      for (int i = adj_offset[f]; i < adj_offset[f + 1]; ++i) {
-        const int g = adj_face[i];
-        const double nd = d0 + (centroid[f] - centroid[g]).norm();
-        // Beyond the reach a face is out of the band whatever its distance, and is not expanded.
-        if (nd < dist[g] && nd <= reach) dist[g] = nd, queue.push({nd, g});
-      }
-    }
+    spread(dist, queue, reach, false);
     for (int f = 0; f < nf; ++f)
       if (dist[f] > reach) fuzzy[f] = 0;
   }
@@ -230,24 +237,13 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     std::vector<int> scribbled(mesh.num_vertices(), -1);
     for (size_t i = 0; i < strokes->vertices.size(); ++i) scribbled[strokes->vertices[i]] = strokes->labels[i];
     std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    Queue queue;
     for (int f = 0; f < nf; ++f)
       for (int q = mesh.face_offsets[f]; q < mesh.face_offsets[f + 1]; ++q)
         if (face_labels[f] >= 0 && scribbled[mesh.face_vertices[q]] == face_labels[f] && dist[f] > 0)
           dist[f] = 0, queue.push({0.0, f});
     const double radius = options.stroke_guard * std::sqrt(total_area);
-    while (!queue.empty()) {
-      const auto [d0, f] = queue.top();
-      queue.pop();
-      if (d0 > dist[f]) continue;
-      for (int i = adj_offset[f]; i < adj_offset[f + 1]; ++i) {
-        const int g = adj_face[i];
-        if (face_labels[g] != face_labels[f]) continue;
-        const double nd = d0 + (centroid[f] - centroid[g]).norm();
-        if (nd < dist[g] && nd <= radius) dist[g] = nd, queue.push({nd, g});
-      }
-    }
+    spread(dist, queue, radius, true);
     for (int f = 0; f < nf; ++f)
       if (dist[f] <= radius) fuzzy[f] = 0;
   }
