@@ -13,6 +13,14 @@ target_compile_definitions(polychrome_testing PUBLIC
   POLYCHROME_BINARY="$<TARGET_FILE:polychrome>"
   POLYCHROME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Files kept out of their stage's unity translation unit: their fixtures' names (the plate's
+# sizes, the JSON type, the stroke helper) are those of a neighbour with different values.
+set_source_files_properties(
+  ${CMAKE_CURRENT_SOURCE_DIR}/propagation/valley_gates_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/server/exports_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/scribbles/stroke_triangles_test.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 # One test executable per pipeline stage (tests/<stage>/*.cpp mirrors src/<stage>/).
 file(GLOB STAGES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(stage ${STAGES})
@@ -23,6 +31,12 @@ foreach(stage ${STAGES})
     endif()
     if(STAGE_SOURCES)
       add_executable(test_${stage} ${STAGE_SOURCES})
+      # One translation unit per stage (POLYCHROME_UNITY_TESTS): gtest and Eigen are parsed once,
+      # a third of the compile time of separate files. A file whose helpers share names with a
+      # neighbour's (different fixtures) stays on its own. The fixtures in anonymous namespaces
+      # would warn under -Wsubobject-linkage once included into the unity file.
+      set_target_properties(test_${stage} PROPERTIES UNITY_BUILD ${POLYCHROME_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
+      target_compile_options(test_${stage} PRIVATE -Wno-subobject-linkage)
       target_link_libraries(test_${stage} PRIVATE polychrome_testing GTest::gtest_main nlohmann_json::nlohmann_json)
       if(stage STREQUAL "cli")
         add_dependencies(test_${stage} polychrome)

@@ -13,9 +13,9 @@
 using namespace polychrome;
 namespace fs = std::filesystem;
 
-namespace {
+using test::q;
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+namespace {
 
 // Two strokes at the ends of a long grooved plate: red at x≈0.5, blue at x≈9.5.
 struct Fixture {

@@ -19,9 +19,9 @@
 using namespace polychrome;
 namespace fs = std::filesystem;
 
-namespace {
+using test::q;
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+namespace {
 
 /// A closed cube [-1, 1]³, each side an n × n grid (welded vertices, outward CCW).
 Mesh grid_cube(int n) {

@@ -11,9 +11,7 @@
 using namespace polychrome;
 namespace fs = std::filesystem;
 
-namespace {
-std::string q(const std::string& s) { return "'" + s + "'"; }
-}  // namespace
+using test::q;
 
 TEST(Preprocess, SecondRunHitsCorruptEntryIsRebuiltAndColorsMatch) {
   const std::string dir = test::temp_dir(), cache = dir + "/cache", mesh = dir + "/t.off", s = dir + "/s.json";

@@ -14,9 +14,9 @@
 using namespace polychrome;
 namespace fs = std::filesystem;
 
-namespace {
+using test::q;
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+namespace {
 
 const char* kTwoStrokes = R"({"format":"polychrome-scribbles","version":1,"strokes":[
   {"color":"#ff0000","points":[{"vertex":0}]},{"color":"#0000ff","points":[{"vertex":2}]}]})";

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,11 @@
 #include "polychrome/io/read_mesh.h"
 
 namespace polychrome::test {
+
+/// The vertex indices of face f, in the file's order.
+inline std::vector<int> face(const Mesh& m, int f) {
+  return {m.face_vertices.begin() + m.face_offsets[f], m.face_vertices.begin() + m.face_offsets[f + 1]};
+}
 
 /// Appends v's bytes in little (big = false) or big endian order.
 template <typename T>

@@ -6,11 +6,7 @@
 
 using namespace polychrome;
 
-namespace {
-std::vector<int> face(const Mesh& m, int f) {
-  return {m.face_vertices.begin() + m.face_offsets[f], m.face_vertices.begin() + m.face_offsets[f + 1]};
-}
-}  // namespace
+using test::face;
 
 TEST(ReadObj, VerticesFacesAndFanTriangulation) {
   Mesh m = read_mesh_from_memory(

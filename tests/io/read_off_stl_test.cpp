@@ -7,11 +7,7 @@
 using namespace polychrome;
 using test::put;
 
-namespace {
-std::vector<int> face(const Mesh& m, int f) {
-  return {m.face_vertices.begin() + m.face_offsets[f], m.face_vertices.begin() + m.face_offsets[f + 1]};
-}
-}  // namespace
+using test::face;
 
 TEST(ReadOff, PlainWithCommentsAndPolygon) {
   Mesh m = read_mesh_from_memory(

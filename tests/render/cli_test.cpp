@@ -12,9 +12,9 @@
 using namespace polychrome;
 namespace fs = std::filesystem;
 
-namespace {
+using test::q;
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+namespace {
 
 // A V groove along y at x = 5 (depth 0.3, half width 0.4) across a 10 × 2 plate: a valley.
 double groove(double x, double) { return -0.3 * std::max(0.0, 1 - std::abs(x - 5) / 0.4); }

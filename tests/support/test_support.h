@@ -36,6 +36,9 @@ std::vector<int> read_ints(const std::string& path);
 void write_text(const std::string& path, const std::string& text);
 bool file_exists(const std::string& path);
 
+/// s in single quotes, for a shell command line (the tests' paths hold no quote).
+inline std::string q(const std::string& s) { return "'" + s + "'"; }
+
 /// The polychrome binary built with the tests.
 inline std::string binary() { return POLYCHROME_BINARY; }
 
