@@ -11,3 +11,7 @@ if(TARGET polychrome_server)  # the second table: strokes through the app's sess
   target_link_libraries(polychrome_bench_proxy PRIVATE polychrome_server nlohmann_json::nlohmann_json)
   target_compile_definitions(polychrome_bench_proxy PRIVATE POLYCHROME_BENCH_SESSION)
 endif()
+add_executable(polychrome_bench_valleys valley_scales.cpp)
+target_link_libraries(polychrome_bench_valleys PRIVATE polychrome_core)
+target_compile_definitions(polychrome_bench_valleys PRIVATE POLYCHROME_SHARED_DIR="${POLYCHROME_SHARED_DIR}")
+set_target_properties(polychrome_bench_valleys PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -136,8 +136,8 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
   if (!(o.threshold >= 0) || !std::isfinite(o.threshold)) throw InputError(where, "threshold", "must be >= 0");
   if (o.max_smoothing_passes < 0 || o.passes_after_grid < 0)
     throw InputError(where, "options", "max_smoothing_passes and passes_after_grid must be >= 0");
-  for (double s : {o.smoothing, o.smoothing_diagonal, o.min_component_strength})
-    if (!std::isfinite(s) || s < 0) throw InputError(where, "options", "smoothing and pruning must be finite and >= 0");
+  for (double s : {o.smoothing, o.smoothing_diagonal, o.min_component_strength, o.threshold_sigma})
+    if (!std::isfinite(s) || s < 0) throw InputError(where, "options", "smoothing, pruning and threshold_sigma must be finite and >= 0");
 
   // Optional smoothing on a copy (docs/algorithm.md §2, "Noisy scans"): 1-ring passes up to
   // max_smoothing_passes, the sparse grid beyond (a cost per face independent of σ / edge).
@@ -196,7 +196,8 @@ std::vector<char> valley_triangles(const Mesh& mesh, const Topology& topo, const
     c = &smoothed;
   }
 
-  const double tau = o.threshold / median_edge;
+  // σ = 0 when nothing was smoothed (below the 1-ring scale): the edge's τ.
+  const double tau = o.threshold / std::max(median_edge, o.threshold_sigma * sigma);
   const int nt = mesh.num_triangles();
   std::vector<char> valley(nt, 0);
   std::vector<double> strength(nt, 0.0);

@@ -16,7 +16,7 @@ namespace {
 // shaping the preprocessed state) and covered by tests/propagation/colorizer_options_test.cpp.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
 static_assert(sizeof(SpinOptions) == 24, "SpinOptions changed: update preprocess_options_hash and its test");
-static_assert(sizeof(ValleyOptions) == 56, "ValleyOptions changed: update preprocess_options_hash and its test");
+static_assert(sizeof(ValleyOptions) == 64, "ValleyOptions changed: update preprocess_options_hash and its test");
 static_assert(sizeof(FieldOptions) == 24, "FieldOptions changed: update preprocess_options_hash and its test");
 static_assert(sizeof(ShapeDiameterOptions) == 64, "ShapeDiameterOptions changed: update shape_diameter_cast_hash and its test");
 #endif
@@ -45,6 +45,7 @@ uint64_t preprocess_options_hash(const ColorizerOptions& o) {
   // Valleys (Sec. 4.2).
   const ValleyOptions& v = o.valleys;
   h.add(v.threshold);
+  h.add(v.threshold_sigma);
   h.add(v.extremum_test);
   h.add(v.reject_unorientable);
   h.add(v.min_component_strength);

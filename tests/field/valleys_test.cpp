@@ -160,6 +160,76 @@ TEST(Valleys, PruningRemovesWeakComponents) {
   EXPECT_EQ(score(g, raw).detected, 0);
 }
 
+/// Valley faces as centroids and areas.
+struct ValleyFaces {
+  std::vector<Vec3> centroid;
+  std::vector<double> area;
+  double total() const {
+    double s = 0;
+    for (double a : area) s += a;
+    return s;
+  }
+};
+
+ValleyFaces detect_faces(const Mesh& m, const ValleyOptions& o) {
+  const Topology t = build_topology(m);
+  const Curvature c = principal_curvatures(m, t, vertex_normals(m, t));
+  const std::vector<char> v = valley_triangles(m, t, c, median_edge_length(m, t), o);
+  ValleyFaces f;
+  for (int i = 0; i < m.num_triangles(); ++i) {
+    if (!v[i]) continue;
+    const Vec3 &a = m.positions[m.triangles[i][0]], &b = m.positions[m.triangles[i][1]], &d = m.positions[m.triangles[i][2]];
+    f.centroid.push_back((a + b + d) / 3.0);
+    f.area.push_back(0.5 * (b - a).cross(d - a).norm());
+  }
+  return f;
+}
+
+/// The share of a's valley area that has a face of b within r.
+double covered(const ValleyFaces& a, const ValleyFaces& b, double r) {
+  double in = 0;
+  for (size_t i = 0; i < a.centroid.size(); ++i)
+    for (const Vec3& q : b.centroid)
+      if ((q - a.centroid[i]).norm() <= r) {
+        in += a.area[i];
+        break;
+      }
+  return a.total() > 0 ? in / a.total() : 0;
+}
+
+TEST(Valleys, SubdividedMeshKeepsTheValleysOfTheOriginal) {
+  // Issue 14: the smoothing's σ is fixed in world units, so a 1-to-4 midpoint subdivision (the
+  // same surface, half the edge) leaves the smoothed curvature as it was; τ = threshold / median
+  // edge alone doubled with each subdivision and the valleys vanished on fine meshes. A V groove
+  // (bottom x = x0, off the grid lines; turn 1.08 rad) on a 30-cell plate, σ = 3.5% of the
+  // diagonal (1.5 coarse edges: ring passes at 1x, the sparse grid at 4x and 16x).
+  const int n = 30;
+  const double x0 = 0.5 + 0.3 / n, depth = 0.15, w = 0.25, edge = 1.0 / n;
+  Mesh m = test::height_field(n, n, 1.0, 1.0, [&](double x, double) { return -depth * std::max(0.0, 1 - std::fabs(x - x0) / w); });
+  ValleyOptions o = rtsc();
+  o.smoothing_diagonal = 0.035;
+  const ValleyFaces coarse = detect_faces(m, o);
+  ASSERT_GT(coarse.centroid.size(), 0u);
+  double along = 0;  // the coarse valley's extent along the groove
+  for (const Vec3& c : coarse.centroid) {
+    EXPECT_LT(std::fabs(c.x() - x0), 2 * edge) << "coarse valley face off the groove at x = " << c.x();
+    along = std::max(along, c.y());
+  }
+  EXPECT_GT(along, 0.8);
+  for (int level = 1; level <= 2; ++level) {
+    SCOPED_TRACE("1-to-" + std::to_string(1 << (2 * level)));
+    m = test::midpoint_subdivide(m);
+    const ValleyFaces fine = detect_faces(m, o);
+    EXPECT_GT(covered(coarse, fine, edge), 0.9) << fine.centroid.size() << " fine valley faces";
+    EXPECT_GT(covered(fine, coarse, edge), 0.9);
+    // Valley faces are the triangles the line crosses: their area is ~ length × edge, so the
+    // lengths (area / edge) compare.
+    const double fine_edge = edge / (1 << level);
+    EXPECT_GT(fine.total() / fine_edge, 0.5 * coarse.total() / edge);
+    EXPECT_LT(fine.total() / fine_edge, 2.0 * coarse.total() / edge);
+  }
+}
+
 TEST(Valleys, RejectsBadInput) {
   auto g = test::grooved_plate(10);
   Topology t = build_topology(g.mesh);
@@ -171,6 +241,9 @@ TEST(Valleys, RejectsBadInput) {
   ValleyOptions bad;
   bad.smoothing = -1;
   EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.1, bad), InputError);
+  ValleyOptions bad_sigma;
+  bad_sigma.threshold_sigma = -1;
+  EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.1, bad_sigma), InputError);
   ValleyOptions bad_passes;
   bad_passes.max_smoothing_passes = -1;
   EXPECT_THROW(valley_triangles(g.mesh, t, c, 0.1, bad_passes), InputError);

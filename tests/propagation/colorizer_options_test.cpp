@@ -31,6 +31,7 @@ const std::vector<Change> kKeyed = {
     {"spin.bilinear", [](ColorizerOptions& o) { o.spin.bilinear = !o.spin.bilinear; }},
     {"spin.search", [](ColorizerOptions& o) { o.spin.search = NeighbourSearch::KdTree; }},
     {"valleys.threshold", [](ColorizerOptions& o) { o.valleys.threshold = 0.1; }},
+    {"valleys.threshold_sigma", [](ColorizerOptions& o) { o.valleys.threshold_sigma = 0.25; }},
     {"valleys.extremum_test", [](ColorizerOptions& o) { o.valleys.extremum_test = !o.valleys.extremum_test; }},
     {"valleys.reject_unorientable", [](ColorizerOptions& o) { o.valleys.reject_unorientable = !o.valleys.reject_unorientable; }},
     {"valleys.min_component_strength", [](ColorizerOptions& o) { o.valleys.min_component_strength = 0.5; }},

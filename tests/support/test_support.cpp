@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include "polychrome/topology.h"
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -105,6 +107,25 @@ Mesh height_field(int nx, int ny, double sx, double sy, const std::function<doub
 }
 
 Mesh strip(int n) { return height_field(n, 1, n, 1, [](double, double) { return 0.0; }); }
+
+Mesh midpoint_subdivide(const Mesh& m) {
+  const Topology topo = build_topology(m);
+  std::vector<Vec3> p = m.positions;
+  const int nv = m.num_vertices();
+  for (const auto& e : topo.edges) p.push_back(0.5 * (m.positions[e[0]] + m.positions[e[1]]));
+  std::vector<Tri> t;
+  for (int f = 0; f < m.num_triangles(); ++f) {
+    const Tri& a = m.triangles[f];
+    const auto& te = topo.triangle_edges[f];
+    if (te[0] < 0 || te[1] < 0 || te[2] < 0) continue;  // degenerate
+    const int m0 = nv + te[0], m1 = nv + te[1], m2 = nv + te[2];  // opposite corners 0, 1, 2
+    t.push_back({a[0], m2, m1});
+    t.push_back({a[1], m0, m2});
+    t.push_back({a[2], m1, m0});
+    t.push_back({m0, m1, m2});
+  }
+  return Mesh::from_triangles(std::move(p), std::move(t));
+}
 
 std::string shared_data(const std::string& relative) {
   fs::path p = fs::path(POLYCHROME_SHARED_DIR) / "data" / relative;

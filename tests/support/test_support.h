@@ -23,6 +23,9 @@ Mesh torus(double R, double r, int nu, int nv);
 Mesh height_field(int nx, int ny, double sx, double sy, const std::function<double(double, double)>& h);
 /// A strip of n × 1 unit quads along x (2(n+1) vertices).
 Mesh strip(int n);
+/// 1 → 4 midpoint subdivision (new vertices at the edges' midpoints: the same surface), as the
+/// bench programs build their large rows. The first #V vertices are the input's.
+Mesh midpoint_subdivide(const Mesh& m);
 
 /// Full path of a file in ../shared/data, or "" when the shared folder is absent.
 std::string shared_data(const std::string& relative);

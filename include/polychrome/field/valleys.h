@@ -12,9 +12,17 @@
 namespace polychrome {
 
 struct ValleyOptions {
-  /// strength τ = threshold / median edge (rtsc rv_thresh / feature_size; rtsc uses 0.1). The
-  /// default's measurement: README, "Quality, measured".
+  /// strength τ = threshold / max(median edge, threshold_sigma · σ) (rtsc rv_thresh / feature_size;
+  /// rtsc uses 0.1). The default's measurement: README, "Quality, measured".
   double threshold = 0.2;
+  /// Where the smoothing below is many edges wide, the smoothed |k1| of a valley is set by σ, not
+  /// by the edge (a turn θ spread over σ peaks near θ / σ), so τ scales with σ there: a 1-to-4
+  /// subdivision keeps the valleys (with τ = threshold / median edge alone it doubled τ and at
+  /// 6.4M faces of Nefertiti no triangle was a valley). 0.8: threshold_sigma · σ stays below the
+  /// median edge on every PSB mesh (σ ≤ 1.01 edges; at most 2 ring passes) and on Nefertiti's 100K
+  /// faces (σ = 1.22 edges, 3 passes), which keep the edge's τ. 0: the edge's τ always. README,
+  /// "Quality, measured".
+  double threshold_sigma = 0.8;
   bool extremum_test = true;      ///< keep a crossing only where |k1| has a maximum along d1 (rtsc test_rv)
   bool reject_unorientable = true;  ///< drop faces whose d1 cannot be oriented consistently (CGAL umbilic test)
   double min_component_strength = 0;  ///< prune edge-connected valley components with Σ|k1|·length below this (dimensionless)
@@ -45,7 +53,8 @@ struct ValleyOptions {
 ///   (2) at least two of its edges (p, q) have a zero crossing g_p·g_q <= 0, and, with the extremum
 ///       test, g_p·(q − p) >= 0 or g_q·(p − q) >= 0 (|k1| is a maximum, not a minimum, there),
 ///   (3) |k1| interpolated at a crossing (at |e_p| / (|e_p| + |e_q|) from p), or at the centroid when
-///       all three edges cross, exceeds τ = threshold / median_edge.
+///       all three edges cross, exceeds τ = threshold / max(median_edge, threshold_sigma · σ), σ the
+///       smoothing's width (0 when it smooths nothing).
 /// curvature must hold dcurv (CurvatureOptions::derivatives). Throws InputError on size mismatch or
 /// median_edge <= 0. `progress`, when set, is called with the fraction done between the steps
 /// (smoothing of normals, curvature, derivatives; the face test).
