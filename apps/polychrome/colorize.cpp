@@ -41,6 +41,9 @@ struct ColorizeArgs {
   double minima_across = -1;
   double cut_shape_diameter = -1;
   double cut_stroke_guard = -1;
+  double concavity = -1;
+  double concavity_convex_eta = -1;
+  bool valley_gates = false;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -107,6 +110,9 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.cut_minima >= 0) opt.refinement.minima = a.cut_minima;
   if (a.cut_shape_diameter >= 0) opt.refinement.shape_diameter = a.cut_shape_diameter;
   if (a.cut_stroke_guard >= 0) opt.refinement.stroke_guard = a.cut_stroke_guard;
+  if (a.concavity >= 0) opt.concavity.strength = a.concavity;
+  if (a.concavity_convex_eta >= 0) opt.concavity.convex_eta = a.concavity_convex_eta;
+  if (a.valley_gates) opt.valley_gates.enabled = true;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -346,6 +352,18 @@ Register reg{{"colorize",
                                "Strength of the shape-diameter term in the border cut's costs: cuts across fast "
                                "changes of the local diameter are cheaper; 0 (default) off")
                     ->check(CLI::NonNegativeNumber);
+                sub.add_option("--concavity", a->concavity,
+                               "Strength of Lai et al.'s concavity-aware dihedral factor in the weights: edges on "
+                               "concave creases conduct less color than convex ones of the same angle; 0 (default) off "
+                               "(README, \"Quality, measured\")")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--concavity-convex-eta", a->concavity_convex_eta,
+                               "Concavity factor: the weight of convex edges' dihedral angle (Lai et al.: 0.2, the "
+                               "default; concave edges count 1)")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_flag("--valley-gates", a->valley_gates,
+                             "Full method: valleys keep their penalty only where a first solve puts a border near "
+                             "them (off by default; README, \"Quality, measured\")");
                 sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
                                "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "
                                "border cut (README, \"Strokes a user needs\"); 0 off")

@@ -223,3 +223,63 @@ TEST(Cli, RealMeshEndToEnd) {
   EXPECT_NEAR((*o.colors)[6000].z(), 1.0, 1e-6);
   fs::remove_all(dir);
 }
+
+// `--concavity S --concavity-convex-eta E` reach Lai et al.'s factor (ConcavityOptions): on a
+// plate with a shallow concave crease at x = 3.5 and a convex one of the same angle at x = 6.5
+// (slope 0.03), strokes at x = 1 (red) and x = 9 (blue), the basic method without the other part
+// cues puts the border between the creases (x ≈ 5.5: both creases weaken the similarity alike);
+// with the concave crease made a barrier and the convex one not (η = 0), the border moves to the
+// concave crease, so everything between the creases is blue (Lai's η = 0.2 leaves it at 5.5 here:
+// both creases' factors are then at the weights' floor).
+TEST(Cli, ConcavityFlagsMoveTheBorderToTheConcaveCrease) {
+  const std::string dir = test::temp_dir(), mesh = dir + "/creases.off", scribbles = dir + "/s.json";
+  const double slope = 0.03;
+  // One diagonal direction in every cell (test::height_field alternates them; there the basic
+  // similarity alone already holds both creases at the weights' floor, and no factor moves them).
+  std::vector<Vec3> p;
+  std::vector<Tri> t;
+  for (int j = 0; j <= 12; ++j)
+    for (int i = 0; i <= 60; ++i) {
+      const double x = 10.0 * i / 60;
+      p.push_back({x, 2.0 * j / 12, x < 5 ? slope * std::abs(x - 3.5) : 3 * slope - slope * std::abs(x - 6.5)});
+    }
+  for (int j = 0; j < 12; ++j)
+    for (int i = 0; i < 60; ++i) {
+      const int a = j * 61 + i, b = a + 1, c = a + 61, d = c + 1;
+      t.push_back({a, b, d});
+      t.push_back({a, d, c});
+    }
+  write_mesh(mesh, Mesh::from_triangles(std::move(p), std::move(t)));
+  test::write_text(scribbles, R"({"format":"polychrome-scribbles","version":1,"strokes":[
+      {"color":"#ff0000","points":[{"position":[1,0.2,0.075]},{"position":[1,1.8,0.075]}]},
+      {"color":"#0000ff","points":[{"position":[9,0.2,0.015]},{"position":[9,1.8,0.015]}]}]})");
+  auto blue_between = [&](const std::string& extra) {
+    const std::string vl = dir + "/v.seg";
+    std::string log;
+    EXPECT_EQ(test::run(test::binary() + " colorize -q --no-cache " + q(mesh) + " -s " + q(scribbles) + " -o " +
+                            q(dir + "/o.ply") + " --vertex-labels " + q(vl) +
+                            " --basic --minima-rule 0 --shape-diameter 0 --no-refinement " + extra,
+                        &log),
+              0)
+        << log;
+    const std::vector<int> labels = test::read_ints(vl);
+    int n = 0, blue = 0;
+    for (int j = 0; j <= 12; ++j)
+      for (int i = 0; i <= 60; ++i) {
+        const double x = 10.0 * i / 60;
+        if (x <= 3.7 || x >= 6.3) continue;
+        ++n;
+        blue += labels.at(size_t(j) * 61 + i) == 1;
+      }
+    return double(blue) / n;
+  };
+  EXPECT_LT(blue_between(""), 0.6);
+  EXPECT_GT(blue_between("--concavity 5 --concavity-convex-eta 0"), 0.95);
+  std::string out;
+  EXPECT_EQ(test::run(test::binary() + " colorize " + q(mesh) + " -s " + q(scribbles) + " -o " + q(dir + "/o.ply") +
+                          " --concavity -1",
+                      &out),
+            2);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
