@@ -336,13 +336,13 @@ Register reg{{"colorize",
                     ->check(CLI::PositiveNumber);
                 sub.add_option("--minima-rule", a->minima_rule,
                                "Strength of the minima-rule term (Hoffman & Richards): edges at negative minima of "
-                               "the smaller principal curvature conduct less color; 1 (default) measured best (README, "
-                               "\"Quality, measured\"); 0 turns it off")
+                               "the smaller principal curvature conduct less color; 2 (default, with --minima-across 1) measured "
+                               "best (README, \"Quality, measured\"); 0 turns it off")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--minima-across", a->minima_across,
                                "Minima rule: how much of its weakening depends on the edge's direction, 0-1: 1 "
                                "weakens only edges across the line of minima (along k_min's direction), so color "
-                               "runs along a groove; 0 (default) weakens every edge at a minimum alike")
+                               "runs along a groove (the default); 0 weakens every edge at a minimum alike (session 6's)")
                     ->check(CLI::Range(0.0, 1.0));
                 sub.add_option("--cut-minima", a->cut_minima,
                                "Strength of the minima rule in the border cut's costs (\"fuzzy, then cut\"): cuts "
