@@ -46,6 +46,12 @@ endforeach()
 add_library(polychrome_suitesparse INTERFACE)
 target_include_directories(polychrome_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(polychrome_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
+# METIS, called directly for large meshes' fill-reducing orders (src/numerics/metis_ordering);
+# CHOLMOD already links its library, the header comes with Debian's libmetis-dev.
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY NAMES metis REQUIRED)
+target_include_directories(polychrome_suitesparse SYSTEM INTERFACE ${METIS_INCLUDE_DIR})
+target_link_libraries(polychrome_suitesparse INTERFACE ${METIS_LIBRARY})
 
 # ---------------------------------------------------------------- warnings / sanitizers
 add_library(polychrome_flags INTERFACE)

@@ -1,4 +1,4 @@
-// polychrome — what both bench programs use: their strokes and the resident memory.
+// polychrome — what the bench programs use: their strokes, subdivided meshes and the resident memory.
 #pragma once
 
 #include <unistd.h>
@@ -56,6 +56,28 @@ inline Scribbles make_strokes(const Mesh& m, const Topology& topo, int count, un
     s.strokes.push_back(std::move(st));
   }
   return s;
+}
+
+/// 1 → 4 midpoint subdivision of the triangulation (positions of new vertices on the edges; the
+/// rows nefertiti-x4 … x256 of polychrome_bench and polychrome_bench_ordering).
+inline Mesh subdivide(const Mesh& m) {
+  Topology topo = build_topology(m);
+  std::vector<Vec3> p = m.positions;
+  const int nv = m.num_vertices();
+  for (const auto& e : topo.edges) p.push_back(0.5 * (m.positions[e[0]] + m.positions[e[1]]));
+  std::vector<Tri> t;
+  t.reserve(4 * m.triangles.size());
+  for (int f = 0; f < m.num_triangles(); ++f) {
+    const Tri& a = m.triangles[f];
+    const auto& te = topo.triangle_edges[f];
+    if (te[0] < 0 || te[1] < 0 || te[2] < 0) continue;  // degenerate
+    int m0 = nv + te[0], m1 = nv + te[1], m2 = nv + te[2];  // opposite corners 0, 1, 2
+    t.push_back({a[0], m2, m1});
+    t.push_back({a[1], m0, m2});
+    t.push_back({a[2], m1, m0});
+    t.push_back({m0, m1, m2});
+  }
+  return Mesh::from_triangles(std::move(p), std::move(t));
 }
 
 /// The resident set size now, MiB (/proc/self/statm).

@@ -10,7 +10,7 @@
 //   build/polychrome_bench                 all rows
 //   build/polychrome_bench --max-faces 500000
 //   build/polychrome_bench --only nefertiti-x4
-//   build/polychrome_bench --only nefertiti-x64 --ordering amd    (fill-reducing order: metis, amd, auto)
+//   build/polychrome_bench --only nefertiti-x64 --ordering amd    (fill-reducing order: default, metis, metis-fast, geometric, amd, auto)
 //   build/polychrome_bench --huge --only nefertiti-x256            (25.6M faces: ~20 GiB, not for CI)
 //   build/polychrome_bench --only nefertiti-x4 --repeat 40 --updates-only   (add / rm only, e.g. for perf record)
 // Above 2M faces the from-scratch reference (a second preprocessing) is skipped: max err "-".
@@ -26,6 +26,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -47,6 +48,7 @@
 using namespace polychrome;
 using polychrome::bench::make_strokes;
 using polychrome::bench::rss_mib;
+using polychrome::bench::subdivide;
 namespace fs = std::filesystem;
 
 namespace {
@@ -85,27 +87,6 @@ double hwm_mib() {
 }
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-/// 1 → 4 midpoint subdivision of the triangulation (positions of new vertices on the edges).
-Mesh subdivide(const Mesh& m) {
-  Topology topo = build_topology(m);
-  std::vector<Vec3> p = m.positions;
-  const int nv = m.num_vertices();
-  for (const auto& e : topo.edges) p.push_back(0.5 * (m.positions[e[0]] + m.positions[e[1]]));
-  std::vector<Tri> t;
-  t.reserve(4 * m.triangles.size());
-  for (int f = 0; f < m.num_triangles(); ++f) {
-    const Tri& a = m.triangles[f];
-    const auto& te = topo.triangle_edges[f];
-    if (te[0] < 0 || te[1] < 0 || te[2] < 0) continue;  // degenerate
-    int m0 = nv + te[0], m1 = nv + te[1], m2 = nv + te[2];  // opposite corners 0, 1, 2
-    t.push_back({a[0], m2, m1});
-    t.push_back({a[1], m0, m2});
-    t.push_back({a[2], m1, m0});
-    t.push_back({m0, m1, m2});
-  }
-  return Mesh::from_triangles(std::move(p), std::move(t));
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -165,7 +146,15 @@ std::string paper_ratio(int faces, double ours, bool pre) {
   return "-";
 }
 
-Row measure(const std::string& name, const std::string& path, int subdivisions, FillOrdering ordering, int repeat,
+/// The fill-reducing order: solver.ordering, and from how many vertices METIS's cheaper settings
+/// (fast_metis_vertices) or the geometric order (geometric_ordering_vertices) take over.
+struct OrderChoice {
+  FillOrdering ordering = PropagationOptions{}.ordering;
+  int fast_metis_from = PropagationOptions{}.fast_metis_vertices;
+  int geometric_from = ColorizerOptions{}.geometric_ordering_vertices;
+};
+
+Row measure(const std::string& name, const std::string& path, int subdivisions, OrderChoice ordering, int repeat,
             bool updates_only) {
   Row r;
   Mesh mesh = read_mesh(path);
@@ -214,7 +203,9 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
     }
   };
   opt.method = Method::Full;
-  opt.solver.ordering = ordering;
+  opt.solver.ordering = ordering.ordering;
+  opt.solver.fast_metis_vertices = ordering.fast_metis_from;
+  opt.geometric_ordering_vertices = ordering.geometric_from;
   opt.refinement.enabled = false;  // as the server's session: the cut runs when face labels are asked for (column cut)
   opt.solver.approximate_large_updates = true;  // as the server's session (columns 10x60, exact)
   double t0 = now(), c0 = cpu_now();
@@ -427,7 +418,7 @@ int main(int argc, char** argv) {
   std::string only;
   const char* huge_env = std::getenv("POLYCHROME_BENCH_HUGE");
   bool huge = huge_env && *huge_env && std::strcmp(huge_env, "0") != 0;
-  FillOrdering ordering = PropagationOptions{}.ordering;
+  OrderChoice ordering;  // default: the options' defaults
   int repeat = 5;
   bool updates_only = false;
   for (int i = 1; i < argc; ++i) {
@@ -438,15 +429,19 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--updates-only")) updates_only = true;
     else if (!std::strcmp(argv[i], "--ordering") && i + 1 < argc) {
       const std::string o = argv[++i];
-      if (o == "metis") ordering = FillOrdering::Metis;
-      else if (o == "amd") ordering = FillOrdering::Amd;
-      else if (o == "auto") ordering = FillOrdering::Auto;
+      constexpr int kNever = std::numeric_limits<int>::max();
+      if (o == "default") ordering = OrderChoice{};
+      else if (o == "metis") ordering = {FillOrdering::Metis, kNever, kNever};  // CHOLMOD's METIS call at every size
+      else if (o == "metis-fast") ordering = {FillOrdering::Metis, 0, kNever};
+      else if (o == "geometric") ordering = {FillOrdering::Metis, kNever, 0};
+      else if (o == "amd") ordering = {FillOrdering::Amd, kNever, kNever};
+      else if (o == "auto") ordering = {FillOrdering::Auto, kNever, kNever};
       else {
-        std::fprintf(stderr, "polychrome_bench: --ordering must be metis, amd or auto\n");
+        std::fprintf(stderr, "polychrome_bench: --ordering must be default, metis, metis-fast, geometric, amd or auto\n");
         return 2;
       }
     } else {
-      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering metis|amd|auto] [--huge] [--repeat N] "
+      std::fprintf(stderr, "usage: polychrome_bench [--max-faces N] [--only NAME] [--ordering default|metis|metis-fast|geometric|amd|auto] [--huge] [--repeat N] "
                    "[--updates-only]\n");
       return 2;
     }

@@ -49,11 +49,12 @@ SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const s
   cholmod_common* cc = context_.get();
   if (n > kTightRelaxColumns)
     for (int k = 0; k < 3; ++k) cc->nrelax[k] = kTightRelaxColumnCounts[k], cc->zrelax[k] = kTightRelaxZeros[k];
-  if (ordering == Ordering::Given) {
+  const bool given = ordering == Ordering::Given || ordering == Ordering::Suggested;
+  if (given) {
     check_permutation(permutation, n, where_, "permutation");
     cc->nmethods = 1;
     cc->method[0].ordering = CHOLMOD_GIVEN;
-    cc->postorder = false;  // a saved order is already postordered
+    cc->postorder = ordering == Ordering::Suggested;  // a saved order is already postordered
   } else if (ordering != Ordering::Auto) {
     cc->nmethods = 1;
     cc->method[0].ordering = ordering == Ordering::Metis ? CHOLMOD_METIS : CHOLMOD_AMD;
@@ -65,7 +66,7 @@ SparseCholesky::SparseCholesky(int n, const std::vector<int>& col_start, const s
   std::copy(col_start.begin(), col_start.end(), static_cast<int*>(A_->p));
   std::copy(col_rows.begin(), col_rows.end(), static_cast<int*>(A_->i));
   std::fill(static_cast<double*>(A_->x), static_cast<double*>(A_->x) + nnz, 1.0);  // unused by the analysis
-  factor_ = ordering == Ordering::Given ? cholmod_analyze_p(A_, const_cast<int*>(permutation.data()), nullptr, 0, cc)
+  factor_ = given ? cholmod_analyze_p(A_, const_cast<int*>(permutation.data()), nullptr, 0, cc)
                                         : cholmod_analyze(A_, cc);
   check("the symbolic analysis");
   flops_ = cc->fl > 0 ? cc->fl : 1e300;

@@ -20,6 +20,10 @@ enum class Ordering {
   Amd,    ///< approximate minimum degree
   Metis,  ///< nested dissection
   Given,  ///< a caller's permutation (e.g. a saved ordering(): skips the ordering step)
+  /// A caller's permutation (e.g. geometric_nested_dissection()) that the analysis postorders
+  /// (its elimination tree's postorder: the same fill, contiguous subtrees); ordering() returns
+  /// the postordered one, which Given takes as it is.
+  Suggested,
 };
 
 /// Throws InputError(where, what, ...) unless perm is a permutation of 0..n−1.
@@ -52,7 +56,7 @@ class SparseCholesky {
   /// factor's numeric memory is allocated and touched up front (transparent huge pages): every
   /// factorization then reuses warm memory (on this VM a first touch during the factorization
   /// costs about as much as the factorization). A larger factor gets it the same way at its first
-  /// factorize(): two such factors analyzed at once are not both resident before they are used. permutation: for Ordering::Given, checked by check_permutation().
+  /// factorize(): two such factors analyzed at once are not both resident before they are used. permutation: for Ordering::Given and Suggested, checked by check_permutation().
   /// where names the caller in error messages ("propagation/label_propagation").
   /// reserve_at_analysis_bytes: the largest numeric factor allocated at the analysis (tests pass
   /// 0 to take a small factor down the large factors' path).

@@ -36,6 +36,7 @@
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
 #include "polychrome/propagation/valley_gates.h"
+#include "../numerics/geometric_dissection.h"
 
 namespace polychrome {
 
@@ -319,9 +320,20 @@ struct Colorizer::Impl {
 
   const PropagationWeights& weights_for(Method m) const { return m == Method::Full ? full_weights : basic_weights; }
 
+  /// The options of a propagation system analyzed from scratch: options.solver, or from
+  /// options.geometric_ordering_vertices on (solver.ordering Metis) a geometric nested dissection order.
+  PropagationOptions fresh_solver_options() const {
+    PropagationOptions po = options.solver;
+    if (po.ordering == FillOrdering::Metis && mesh.num_vertices() >= options.geometric_ordering_vertices) {
+      po.ordering = FillOrdering::Suggested;
+      po.permutation = numerics::geometric_nested_dissection(mesh.positions, topo.ring_offset, topo.ring_vertex);
+    }
+    return po;
+  }
+
   void activate(Method m) {
     if (propagator && active == m) return;
-    if (!propagator) propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), weights_for(m), options.solver);
+    if (!propagator) propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), weights_for(m), fresh_solver_options());
     else propagator->set_weights(weights_for(m));
     active = m;
   }
@@ -362,7 +374,7 @@ struct Colorizer::Impl {
       try {
         PropagationWeights uniform;
         uniform.edge.assign(topo.edges.size(), 1.0);
-        a.propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), std::move(uniform), options.solver);
+        a.propagator = std::make_unique<LabelPropagator>(topo, mesh.num_vertices(), std::move(uniform), fresh_solver_options());
         // Above 1M vertices the field's solver is dropped once the field is solved: it is built in
         // the field stage, and only when valleys fix vertices (none do at 6.4M faces).
         if (full && !lean())

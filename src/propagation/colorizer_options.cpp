@@ -88,6 +88,7 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.spin.support_angle_deg > 0 && o.spin.support_angle_deg <= 180)) bad("spin.support_angle_deg", "must be in (0, 180]");
   if (o.solver.max_incremental_rows < 0) bad("solver.max_incremental_rows", "must be >= 0");
   if (o.lean_above_vertices < 0) bad("lean_above_vertices", "must be >= 0");
+  if (o.geometric_ordering_vertices < 0) bad("geometric_ordering_vertices", "must be >= 0");
   if (!(o.penalty_power > 0 && std::isfinite(o.penalty_power))) bad("penalty_power", "must be positive and finite");
   if (!(o.weights.global_power > 0 && std::isfinite(o.weights.global_power)))
     bad("weights.global_power", "must be positive and finite");

@@ -39,6 +39,7 @@
 #include <suitesparse/umfpack.h>
 
 #include "../numerics/edge_scale.h"
+#include "../numerics/metis_ordering.h"
 #include "../numerics/sparse_cholesky.h"
 #include "../numerics/supernodal.h"
 #include "polychrome/error.h"
@@ -170,10 +171,16 @@ struct LabelPropagator::Impl {
       case FillOrdering::Amd: order = numerics::Ordering::Amd; break;
       case FillOrdering::Metis: order = numerics::Ordering::Metis; break;
       case FillOrdering::Given: order = numerics::Ordering::Given; break;
+      case FillOrdering::Suggested: order = numerics::Ordering::Suggested; break;
+    }
+    if (order == numerics::Ordering::Metis && n >= options.fast_metis_vertices) {
+      options.permutation = numerics::metis_ordering(ring_offset, ring_vertex, numerics::MetisOrderingOptions::fast());
+      order = numerics::Ordering::Suggested;
     }
     // The numeric factor's memory is allocated and touched here too, reused by every
     // refactorization.
     system = std::make_unique<numerics::SparseCholesky>(n, col_start, col_rows, order, options.permutation, kWhere);
+    options.permutation = {};  // the factor keeps the order (ordering())
     factor_flops = system->factorization_flops();
     iperm = system->inverse_ordering();
     analyze_seconds = seconds_since(t0);

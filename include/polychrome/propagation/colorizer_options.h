@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "polychrome/descriptors/shape_diameter.h"
 #include "polychrome/descriptors/spin_descriptors.h"
@@ -61,6 +62,12 @@ struct ColorizerOptions {
   /// factors are never resident together (README, "Speed, measured"). The results do not depend on
   /// it (tests lower it to run the lean path on small meshes).
   int lean_above_vertices = 1000000;
+  /// From this many vertices on, a propagation system analyzed from scratch whose solver.ordering
+  /// is Metis is ordered by geometric nested dissection of the vertices' positions instead
+  /// (numerics/geometric_dissection; FillOrdering::Suggested), and the field takes that order. Off
+  /// by default (INT_MAX): 4× cheaper than METIS, but its factor is ~1.4× larger and its
+  /// factorization ~3× costlier on Nefertiti (README, "Speed, measured"). 0: at every size.
+  int geometric_ordering_vertices = std::numeric_limits<int>::max();
   ProgressCallback progress;        ///< optional; called during preprocessing
 };
 
@@ -69,7 +76,7 @@ struct ColorizerOptions {
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
 /// penalty_power, concavity, shape_diameter, minima, refinement (its part cues too), valley_gates, solver, prefactor,
-/// lean_above_vertices, progress.
+/// lean_above_vertices, geometric_ordering_vertices, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
 /// The hash of the shape diameter options that shape its per-vertex values (rays, cone_angle_deg,

@@ -41,11 +41,21 @@ enum class FillOrdering {
   Amd,    ///< approximate minimum degree: fast analysis, more fill
   Metis,  ///< nested dissection: slower analysis, fewer factorization flops on meshes (README, "Speed")
   Given,  ///< PropagationOptions::permutation (e.g. a saved ordering(): skips the ordering step)
+  /// PropagationOptions::permutation postordered by the analysis (e.g. a geometric nested
+  /// dissection: the Colorizer's order above ColorizerOptions::geometric_ordering_vertices);
+  /// ordering() returns the postordered one.
+  Suggested,
 };
 
 struct PropagationOptions {
   FillOrdering ordering = FillOrdering::Metis;
-  std::vector<int> permutation;  ///< FillOrdering::Given: #V fill-reducing order (a permutation of 0..#V−1)
+  std::vector<int> permutation;  ///< FillOrdering::Given, Suggested: #V fill-reducing order (a permutation of 0..#V−1)
+  /// From this many vertices on, FillOrdering::Metis calls METIS itself with cheaper settings
+  /// (numerics/metis_ordering: one refinement pass instead of 10, random matching, no 2-hop
+  /// matching or compression, 40% imbalance) instead of through CHOLMOD with METIS's defaults: at
+  /// 3.2M vertices less CPU for a factor of the same size (README, "Speed, measured"). INT_MAX:
+  /// CHOLMOD's call at every size.
+  int fast_metis_vertices = 1000000;
   /// Solve from the last factorization (capacitance updates, see label_propagation.cpp) while
   /// at most this many vertices differ from its constraints (added, removed or relabeled);
   /// beyond it the matrix is refactorized.

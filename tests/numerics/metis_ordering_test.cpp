@@ -1,0 +1,98 @@
+// METIS called directly (numerics/metis_ordering): a permutation that leaves the graph as it was;
+// with the default settings the same factor as CHOLMOD's own METIS call; with the fast settings a
+// factor within 5% of it on a grid and a sphere; a solve with it equals a solve with AMD's order.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "../../src/numerics/metis_ordering.h"
+#include "../../src/numerics/sparse_cholesky.h"
+#include "polychrome/topology.h"
+#include "test_support.h"
+
+namespace polychrome::numerics {
+namespace {
+
+struct System {
+  int n = 0;
+  std::vector<int> col_start, col_rows;
+};
+
+System pattern(const Topology& topo) {
+  System s;
+  s.n = static_cast<int>(topo.ring_offset.size() - 1);
+  for (int j = 0; j < s.n; ++j) {
+    s.col_start.push_back(static_cast<int>(s.col_rows.size()));
+    for (int r = topo.ring_offset[j]; r < topo.ring_offset[j + 1] && topo.ring_vertex[r] < j; ++r)
+      s.col_rows.push_back(topo.ring_vertex[r]);
+    s.col_rows.push_back(j);
+  }
+  s.col_start.push_back(static_cast<int>(s.col_rows.size()));
+  return s;
+}
+
+Mesh grid(int side) { return test::height_field(side - 1, side - 1, 1.0, 1.0, [](double, double) { return 0.0; }); }
+
+TEST(MetisOrdering, IsAPermutationAndLeavesTheGraphAsItWas) {
+  for (const Mesh& mesh : {grid(60), test::icosphere(4)})
+    for (const MetisOrderingOptions& o : {MetisOrderingOptions{}, MetisOrderingOptions::fast()}) {
+      const Topology topo = build_topology(mesh);
+      const std::vector<int> off = topo.ring_offset, adj = topo.ring_vertex;
+      const std::vector<int> order = metis_ordering(topo.ring_offset, topo.ring_vertex, o);
+      EXPECT_NO_THROW(check_permutation(order, mesh.num_vertices(), "test", "order"));
+      EXPECT_EQ(off, topo.ring_offset);
+      EXPECT_EQ(adj, topo.ring_vertex);
+    }
+}
+
+TEST(MetisOrdering, DefaultsGiveCholmodsFactorAndTheFastSettingsOneWithinFivePercent) {
+  for (const Mesh& mesh : {grid(150), test::icosphere(6)}) {
+    const Topology topo = build_topology(mesh);
+    const System s = pattern(topo);
+    SparseCholesky cholmod(s.n, s.col_start, s.col_rows, Ordering::Metis, {}, "test");
+    SparseCholesky defaults(s.n, s.col_start, s.col_rows, Ordering::Suggested,
+                            metis_ordering(topo.ring_offset, topo.ring_vertex), "test");
+    SparseCholesky fast(s.n, s.col_start, s.col_rows, Ordering::Suggested,
+                        metis_ordering(topo.ring_offset, topo.ring_vertex, MetisOrderingOptions::fast()), "test");
+    EXPECT_EQ(defaults.factor_size(), cholmod.factor_size());
+    EXPECT_LT(double(fast.factor_size()), 1.05 * double(cholmod.factor_size()));
+    EXPECT_LT(fast.factorization_flops(), 1.15 * cholmod.factorization_flops());
+  }
+}
+
+TEST(MetisOrdering, ASolveWithItEqualsASolveWithAmd) {
+  const Mesh mesh = test::icosphere(5);
+  const Topology topo = build_topology(mesh);
+  const System s = pattern(topo);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0.1, 1.0);
+  std::vector<double> w(topo.edges.size());
+  for (double& x : w) x = u(rng);
+  std::vector<double> values(s.col_rows.size(), 0.0), diag(s.n, 0.01);
+  for (size_t e = 0; e < topo.edges.size(); ++e) diag[topo.edges[e][0]] += w[e], diag[topo.edges[e][1]] += w[e];
+  for (int j = 0; j < s.n; ++j)
+    for (int p = s.col_start[j]; p < s.col_start[j + 1]; ++p)
+      values[p] = s.col_rows[p] == j ? diag[j] : -w[topo.find_edge(s.col_rows[p], j)];
+  std::vector<double> b(s.n);
+  for (double& x : b) x = u(rng) - 0.5;
+  const std::vector<int> order = metis_ordering(topo.ring_offset, topo.ring_vertex, MetisOrderingOptions::fast());
+  std::vector<double> x[2];
+  for (int k = 0; k < 2; ++k) {
+    SparseCholesky chol(s.n, s.col_start, s.col_rows, k == 0 ? Ordering::Suggested : Ordering::Amd,
+                        k == 0 ? order : std::vector<int>{}, "test");
+    std::copy(values.begin(), values.end(), chol.values());
+    chol.factorize("the test matrix");
+    x[k].resize(s.n);
+    chol.solve(b.data(), 1, x[k].data());
+  }
+  double scale = 0, diff = 0;
+  for (int v = 0; v < s.n; ++v) scale = std::max(scale, std::abs(x[1][v])), diff = std::max(diff, std::abs(x[0][v] - x[1][v]));
+  EXPECT_GT(scale, 0.1);
+  EXPECT_LT(diff, 1e-10 * scale);
+}
+
+}  // namespace
+}  // namespace polychrome::numerics
