@@ -9,10 +9,12 @@
 //   build/polychrome_bench_ordering --orders metis:niter=1+ctype=rm+no2hop=1   (METIS options)
 //
 // Orders: cholmod-metis (CHOLMOD's METIS: the propagation system's order below
-// kGeometricOrderingVertices), metis (METIS_NodeND on the graph, default options), metis-fast
-// (METIS_NodeND, one refinement pass, no compression), geometric (numerics/geometric_dissection,
-// the default above that size), geometric-longest (the bounding box's longest axis only),
-// geometric-leaf1 (cut down to single vertices, no AMD), amd. Times are CPU times (robust to load).
+// PropagationOptions::fast_metis_vertices), metis (METIS_NodeND on the graph, METIS's defaults),
+// metis-fast (numerics/metis_ordering's fast settings: the order above that size), metis:SPEC
+// (METIS options, see metis_order), nesdis[:SPEC] (CHOLMOD's nested dissection), geometric
+// (numerics/geometric_dissection), geometric-longest (the bounding box's longest axis only),
+// geometric-leafN (leaves of N vertices; 1: no AMD), amd. Times are CPU times (less sensitive to
+// load than wall times, not immune to it).
 #include <metis.h>
 #include <time.h>
 #include <sys/resource.h>
@@ -30,6 +32,7 @@
 #include <vector>
 
 #include "../src/numerics/geometric_dissection.h"
+#include "../src/numerics/metis_ordering.h"
 #include "../src/numerics/sparse_cholesky.h"
 #include "bench_support.h"
 #include "polychrome/io/read_mesh.h"
@@ -150,7 +153,7 @@ NesdisResult nesdis(const Pattern& p, const std::string& spec) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string only, orders = "cholmod-metis,metis,metis-fast,geometric,geometric-longest,geometric-leaf1";
+  std::string only, orders = "cholmod-metis,metis,metis-fast,geometric,geometric-longest,geometric-leaf1,amd";
   bool factorize = false;
   int repeat = 1;
   for (int i = 1; i < argc; ++i) {
@@ -193,55 +196,56 @@ int main(int argc, char** argv) {
         continue;
       }
       for (int rep = 0; rep < repeat; ++rep) {
-      const double c0 = thread_cpu();
-      std::vector<int> perm;
-      numerics::Ordering ordering = numerics::Ordering::Suggested;
-      if (name == "cholmod-metis") ordering = numerics::Ordering::Metis;
-      else if (name == "amd") ordering = numerics::Ordering::Amd;
-      else if (name == "metis") perm = metis_order(topo, "");
-      else if (name == "metis-fast") perm = metis_order(topo, "niter=1+compress=0");
-      else if (name.rfind("metis:", 0) == 0) perm = metis_order(topo, name.substr(6));
-      else if (name.rfind("geometric", 0) == 0) {
-        numerics::GeometricDissectionOptions go;
-        if (name == "geometric-longest") go.best_axis = false;
-        else if (name == "geometric-leaf1") go.leaf_size = 1;
-        else if (name.rfind("geometric-leaf", 0) == 0) go.leaf_size = std::stoi(name.substr(14));
-        else if (name != "geometric") continue;
-        perm = numerics::geometric_nested_dissection(mesh.positions, topo.ring_offset, topo.ring_vertex, go);
-      } else {
-        std::fprintf(stderr, "unknown order %s\n", name.c_str());
-        return 2;
-      }
-      const double c1 = thread_cpu();
-      numerics::SparseCholesky chol(p.n, p.col_start, p.col_rows, ordering, perm, "bench", /*reserve*/ 0);
-      const double c2 = thread_cpu();
-      const cholmod_factor* L = chol.factor();
-      // nnz(L): the columns' counts from the analysis (before the supernodes' explicit zeros).
-      double lnz = 0;
-      {
-        const int* super = static_cast<const int*>(L->super);
-        const int* pi = static_cast<const int*>(L->pi);
-        for (size_t k = 0; k < L->nsuper; ++k) {
-          const double nscol = super[k + 1] - super[k], nsrow = pi[k + 1] - pi[k];
-          lnz += nscol * nsrow - nscol * (nscol - 1) / 2;
+        const double c0 = thread_cpu();
+        std::vector<int> perm;
+        numerics::Ordering ordering = numerics::Ordering::Suggested;
+        if (name == "cholmod-metis") ordering = numerics::Ordering::Metis;
+        else if (name == "amd") ordering = numerics::Ordering::Amd;
+        else if (name == "metis") perm = metis_order(topo, "");
+        else if (name == "metis-fast")  // the propagation system's order above 1M vertices
+          perm = numerics::metis_ordering(topo.ring_offset, topo.ring_vertex, numerics::MetisOrderingOptions::fast());
+        else if (name.rfind("metis:", 0) == 0) perm = metis_order(topo, name.substr(6));
+        else if (name.rfind("geometric", 0) == 0) {
+          numerics::GeometricDissectionOptions go;
+          if (name == "geometric-longest") go.best_axis = false;
+          else if (name == "geometric-leaf1") go.leaf_size = 1;
+          else if (name.rfind("geometric-leaf", 0) == 0) go.leaf_size = std::stoi(name.substr(14));
+          else if (name != "geometric") continue;
+          perm = numerics::geometric_nested_dissection(mesh.positions, topo.ring_offset, topo.ring_vertex, go);
+        } else {
+          std::fprintf(stderr, "unknown order %s\n", name.c_str());
+          return 2;
         }
-      }
-      const bool order_in_analysis = ordering != numerics::Ordering::Suggested;
-      std::printf("| %s | %d | %s | %s | %.2f | %.2f | %.1f | %.0f | %.1f |", sz.name, mesh.num_triangles(), name.c_str(),
-                  order_in_analysis ? "(in analysis)" : std::to_string(c1 - c0).substr(0, 5).c_str(), c2 - c1, c2 - c0,
-                  lnz / 1e6, chol.numeric_bytes() / 1048576.0, chol.factorization_flops() / 1e9);
-      if (factorize) {
-        // The Laplacian of the one-rings (unit weights) + 1e-3·I: the values do not change the work.
-        double* x = chol.values();
-        for (int j = 0; j < p.n; ++j)
-          for (int q = p.col_start[j]; q < p.col_start[j + 1]; ++q)
-            x[q] = p.col_rows[q] == j ? topo.degree(j) + 1e-3 : -1.0;
-        const double w0 = now(), pc0 = process_cpu();
-        chol.factorize("the bench matrix");
-        std::printf(" %.2f | %.2f |", now() - w0, process_cpu() - pc0);
-      }
-      std::printf("\n");
-      std::fflush(stdout);
+        const double c1 = thread_cpu();
+        numerics::SparseCholesky chol(p.n, p.col_start, p.col_rows, ordering, perm, "bench", /*reserve*/ 0);
+        const double c2 = thread_cpu();
+        const cholmod_factor* L = chol.factor();
+        // nnz(L): the columns' counts from the analysis (before the supernodes' explicit zeros).
+        double lnz = 0;
+        {
+          const int* super = static_cast<const int*>(L->super);
+          const int* pi = static_cast<const int*>(L->pi);
+          for (size_t k = 0; k < L->nsuper; ++k) {
+            const double nscol = super[k + 1] - super[k], nsrow = pi[k + 1] - pi[k];
+            lnz += nscol * nsrow - nscol * (nscol - 1) / 2;
+          }
+        }
+        const bool order_in_analysis = ordering != numerics::Ordering::Suggested;
+        std::printf("| %s | %d | %s | %s | %.2f | %.2f | %.1f | %.0f | %.1f |", sz.name, mesh.num_triangles(), name.c_str(),
+                    order_in_analysis ? "(in analysis)" : std::to_string(c1 - c0).substr(0, 5).c_str(), c2 - c1, c2 - c0,
+                    lnz / 1e6, chol.numeric_bytes() / 1048576.0, chol.factorization_flops() / 1e9);
+        if (factorize) {
+          // The Laplacian of the one-rings (unit weights) + 1e-3·I: the values do not change the work.
+          double* x = chol.values();
+          for (int j = 0; j < p.n; ++j)
+            for (int q = p.col_start[j]; q < p.col_start[j + 1]; ++q)
+              x[q] = p.col_rows[q] == j ? topo.degree(j) + 1e-3 : -1.0;
+          const double w0 = now(), pc0 = process_cpu();
+          chol.factorize("the bench matrix");
+          std::printf(" %.2f | %.2f |", now() - w0, process_cpu() - pc0);
+        }
+        std::printf("\n");
+        std::fflush(stdout);
       }
     }
   }

@@ -2,6 +2,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -519,6 +520,38 @@ TEST(Colorizer, ALeanStateGivesTheColorsOfAFullOne) {
   // The lean option is checked where it enters.
   ColorizerOptions bad;
   bad.lean_above_vertices = -1;
+  EXPECT_THROW(Colorizer(m, bad), InputError);
+}
+
+TEST(Colorizer, TheLargeMeshesOrdersGiveTheColorsOfMetis) {
+  // Above PropagationOptions::fast_metis_vertices (1M) METIS is called with cheaper settings;
+  // ColorizerOptions::geometric_ordering_vertices (off by default) takes the geometric nested
+  // dissection. Lowered to 0, a small mesh takes either path: another order of the same SPD
+  // systems, so the same colors up to rounding, and the saved order a permutation the cached start takes.
+  Mesh m = bumpy_sphere(3);
+  ColorizerOptions metis, fast, geometric;
+  metis.solver.fast_metis_vertices = std::numeric_limits<int>::max();
+  fast.solver.fast_metis_vertices = 0;
+  geometric.geometric_ordering_vertices = 0;
+  Scribbles s;
+  s.strokes.push_back(vertex_stroke("#ff0000", kRed, {0, 1, 2}));
+  s.strokes.push_back(vertex_stroke("#0000ff", kBlue, {300, 301}));
+  Colorizer a(m, metis);
+  const Coloring ref = a.solve(constraints_of(a, s));
+  for (const ColorizerOptions& o : {fast, geometric}) {
+    Colorizer b(m, o);
+    const Coloring x = b.solve(constraints_of(b, s));
+    double d = 0;
+    for (int v = 0; v < m.num_vertices(); ++v) d = std::max(d, (x.vertex_colors[v] - ref.vertex_colors[v]).cwiseAbs().maxCoeff());
+    EXPECT_LT(d, 1e-9);
+    std::stringstream saved;
+    b.save_preprocessed(saved);
+    Colorizer c = Colorizer::load_preprocessed(m, saved, o);
+    const Coloring y = c.solve(constraints_of(c, s));
+    for (int v = 0; v < m.num_vertices(); ++v) EXPECT_LT((y.vertex_colors[v] - ref.vertex_colors[v]).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  ColorizerOptions bad;
+  bad.geometric_ordering_vertices = -1;
   EXPECT_THROW(Colorizer(m, bad), InputError);
 }
 
