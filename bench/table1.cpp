@@ -208,6 +208,9 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   opt.geometric_ordering_vertices = ordering.geometric_from;
   opt.refinement.enabled = false;  // as the server's session: the cut runs when face labels are asked for (column cut)
   opt.solver.approximate_large_updates = true;  // as the server's session (columns 10x60, exact)
+  // POLYCHROME_BENCH_EXACT=1: no approximate first answers (e.g. to compare two orders' colors:
+  // whether a change is beyond an update depends on the factor's structure).
+  if (std::getenv("POLYCHROME_BENCH_EXACT")) opt.solver.approximate_large_updates = false;
   double t0 = now(), c0 = cpu_now();
   // Preprocessing; the system factorized at its end. Above 2M faces no reference solve needs the
   // mesh afterwards: the session takes it over (one copy of the mesh, as a program would hold).

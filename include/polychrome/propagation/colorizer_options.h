@@ -65,7 +65,7 @@ struct ColorizerOptions {
   /// From this many vertices on, a propagation system analyzed from scratch whose solver.ordering
   /// is Metis is ordered by geometric nested dissection of the vertices' positions instead
   /// (numerics/geometric_dissection; FillOrdering::Suggested), and the field takes that order. Off
-  /// by default (INT_MAX): 4× cheaper than METIS, but its factor is ~1.4× larger and its
+  /// by default (INT_MAX): ~4× cheaper than METIS, but its factor is 1.4–1.5× larger and its
   /// factorization ~3× costlier on Nefertiti (README, "Speed, measured"). 0: at every size.
   int geometric_ordering_vertices = std::numeric_limits<int>::max();
   ProgressCallback progress;        ///< optional; called during preprocessing
