@@ -15,3 +15,9 @@ add_executable(polychrome_bench_valleys valley_scales.cpp)
 target_link_libraries(polychrome_bench_valleys PRIVATE polychrome_core)
 target_compile_definitions(polychrome_bench_valleys PRIVATE POLYCHROME_SHARED_DIR="${POLYCHROME_SHARED_DIR}")
 set_target_properties(polychrome_bench_valleys PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Fill-reducing orders compared (METIS through CHOLMOD, METIS_NodeND's settings,
+# numerics/geometric_dissection).
+add_executable(polychrome_bench_ordering ordering_table.cpp)
+target_link_libraries(polychrome_bench_ordering PRIVATE polychrome_core polychrome_suitesparse)
+target_compile_definitions(polychrome_bench_ordering PRIVATE POLYCHROME_SHARED_DIR="${POLYCHROME_SHARED_DIR}")
+set_target_properties(polychrome_bench_ordering PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
