@@ -19,6 +19,8 @@ set_source_files_properties(
   ${CMAKE_CURRENT_SOURCE_DIR}/propagation/valley_gates_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/server/exports_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scribbles/stroke_triangles_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/numerics/metis_ordering_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/numerics/geometric_dissection_test.cpp
   PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # One test executable per pipeline stage (tests/<stage>/*.cpp mirrors src/<stage>/).
