@@ -34,6 +34,7 @@ struct ServeArgs {
   int port = 8765;
   bool basic = false, log = false, no_refinement = false;
   double cut_stroke_guard = -1;
+  bool cut_keep_corrected = false;
 };
 
 int g_signal_pipe[2] = {-1, -1};
@@ -92,6 +93,7 @@ int run_serve(const ServeArgs& a) {
   so.colorizer.method = a.basic ? Method::Basic : Method::Full;
   if (a.no_refinement) so.colorizer.refinement.enabled = false;
   if (a.cut_stroke_guard >= 0) so.colorizer.refinement.stroke_guard = a.cut_stroke_guard;
+  if (a.cut_keep_corrected) so.colorizer.refinement.keep_corrected_pairs = true;
   so.colorizer.progress = stderr_progress(common().quiet);
   so.proxy_faces = proxy_faces;
   // For the browser tests only: hold each full-resolution band this long, so that the page's
@@ -178,6 +180,9 @@ Register reg{{"serve",
                 sub.add_flag("--log", a->log, "One line per request on stderr");
                 sub.add_flag("--no-refinement", a->no_refinement,
                              "Face labels (/api/face-labels, region exports) as propagated, without the border cut");
+                sub.add_flag("--cut-keep-corrected", a->cut_keep_corrected,
+                             "The border cut leaves the borders of a label drawn with more than one stroke as "
+                             "propagated (README, \"Strokes a user needs\"); off by default");
                 sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
                                "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "
                                "border cut (as colorize's option); 0 off")

@@ -247,6 +247,35 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     for (int f = 0; f < nf; ++f)
       if (dist[f] <= radius) fuzzy[f] = 0;
   }
+  if (strokes && options.keep_corrected_pairs) {  // labels drawn with several strokes: their pairs keep their border
+    const int nv = mesh.num_vertices();
+    std::vector<int> label_of(nv, -1), parent(nv);
+    for (size_t i = 0; i < strokes->vertices.size(); ++i) label_of[strokes->vertices[i]] = strokes->labels[i];
+    for (int v = 0; v < nv; ++v) parent[v] = v;
+    auto root = [&](int v) {
+      while (parent[v] != v) v = parent[v] = parent[parent[v]];
+      return v;
+    };
+    auto join = [&](int u, int w) {
+      if (label_of[u] >= 0 && label_of[u] == label_of[w]) parent[root(u)] = root(w);
+    };
+    // Joined across an edge, and through a common neighbour (a stroke's faces' closest vertices
+    // can be two edges apart): per vertex, its constrained neighbours of one label are joined.
+    std::vector<std::vector<int>> around(nv);
+    for (const auto& e : topo.edges) {
+      join(e[0], e[1]);
+      if (label_of[e[1]] >= 0) around[e[0]].push_back(e[1]);
+      if (label_of[e[0]] >= 0) around[e[1]].push_back(e[0]);
+    }
+    for (int v = 0; v < nv; ++v)
+      for (size_t i = 1; i < around[v].size(); ++i)
+        for (size_t j = 0; j < i; ++j) join(around[v][i], around[v][j]);
+    std::vector<int> groups(K, 0);
+    for (int v : strokes->vertices)
+      if (root(v) == v) ++groups[label_of[v]];
+    for (int f = 0; f < nf; ++f)
+      if (fuzzy[f] && (groups[first_label[f]] > 1 || groups[second_label[f]] > 1)) fuzzy[f] = 0;
+  }
   // Per pair of labels (a, b), a < b: its fuzzy faces, in face order.
   auto pair_of = [&](int f) { return std::min(first_label[f], second_label[f]) * K + std::max(first_label[f], second_label[f]); };
   std::vector<int> pair_offset(size_t(K) * K + 1, 0);

@@ -297,3 +297,42 @@ TEST(LabelRefinement, TheStrokeGuardKeepsFacesNearAStrokeOfTheirLabel) {
   bad.labels = {2};
   EXPECT_THROW(refine_face_labels(m, t, lp, before, o, {}, &bad), InputError);
 }
+
+TEST(LabelRefinement, ACorrectedLabelKeepsItsPropagatedBorder) {
+  // The crease plate again: propagated border at x = 5, a valley at x = 6; the cut moves the
+  // border to the valley (faces in 5..6 become label 0). Label 1 drawn twice (columns x = 7.5 and
+  // x = 9.5, four grid edges apart: two strokes) is a corrected label: with keep_corrected_pairs
+  // the pair (0, 1) keeps the propagated border. Drawn once (one column, or two columns one or
+  // two edges apart, which join into one stroke), the cut moves it as before.
+  Mesh m = folded_plate(6, 1);
+  Topology t = build_topology(m);
+  LabelProbabilities lp = ramp(m);
+  const std::vector<int> before = argmax_faces(m, lp);
+  RefinementOptions o;
+  o.reach = 0;
+  auto columns = [&](std::vector<double> xs1) {
+    Constraints c;
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      const double x = m.positions[v].x();
+      if (std::abs(x - 1.0) < 1e-9) c.vertices.push_back(v), c.labels.push_back(0);
+      for (double x1 : xs1)
+        if (std::abs(x - x1) < 1e-9) c.vertices.push_back(v), c.labels.push_back(1);
+    }
+    return c;
+  };
+  const Constraints once = columns({9.5}), twice = columns({7.5, 9.5});
+  const std::vector<int> cut = refine_face_labels(m, t, lp, before, o, {}, &twice);  // the option off
+  int moved = 0;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    EXPECT_EQ(cut[f], face_x(m, f) > 6 ? 1 : 0) << f;
+    moved += cut[f] != before[f];
+  }
+  EXPECT_EQ(moved, 2 * 4 * 2);  // the strip 5..6: two cells per row, four rows, two triangles each
+  o.keep_corrected_pairs = true;
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o, {}, &twice), before);
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o, {}, &once), cut);
+  const Constraints adjacent = columns({9.0, 9.5}), two_apart = columns({8.5, 9.5});
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o, {}, &adjacent), cut);
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o, {}, &two_apart), cut);
+  EXPECT_EQ(refine_face_labels(m, t, lp, before, o), cut);  // no strokes given: the cut as before
+}

@@ -53,6 +53,12 @@ struct RefinementOptions {
   /// through faces labeled L) is sure L, so the cut cannot move a border back toward a stroke
   /// nearer than that. Needs the strokes (refine_face_labels' `strokes`); 0: off.
   double stroke_guard = 0.0;
+  /// A pair of labels of which one was drawn with more than one stroke keeps its propagated
+  /// border (the cut leaves that pair's band as it is): a second stroke of a label is a
+  /// correction, and the cut, which the user does not see, should not move the border the
+  /// correction made. Strokes are the connected groups of a label's constrained vertices (two
+  /// vertices at most two mesh edges apart are in one group). Needs the strokes; false: off.
+  bool keep_corrected_pairs = false;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
