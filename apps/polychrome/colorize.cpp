@@ -41,7 +41,7 @@ struct ColorizeArgs {
   double minima_across = -1;
   double cut_shape_diameter = -1;
   double cut_stroke_guard = -1;
-  bool cut_keep_corrected = false;
+  int cut_keep_corrected = -1;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -108,7 +108,7 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.cut_minima >= 0) opt.refinement.minima = a.cut_minima;
   if (a.cut_shape_diameter >= 0) opt.refinement.shape_diameter = a.cut_shape_diameter;
   if (a.cut_stroke_guard >= 0) opt.refinement.stroke_guard = a.cut_stroke_guard;
-  if (a.cut_keep_corrected) opt.refinement.keep_corrected_pairs = true;
+  if (a.cut_keep_corrected >= 0) opt.refinement.keep_corrected_pairs = a.cut_keep_corrected != 0;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -348,9 +348,10 @@ Register reg{{"colorize",
                                "Strength of the shape-diameter term in the border cut's costs: cuts across fast "
                                "changes of the local diameter are cheaper; 0 (default) off")
                     ->check(CLI::NonNegativeNumber);
-                sub.add_flag("--cut-keep-corrected", a->cut_keep_corrected,
-                             "The border cut leaves the borders of a label drawn with more than one stroke as "
-                             "propagated (README, \"Strokes a user needs\"); off by default");
+                sub.add_option("--cut-keep-corrected", a->cut_keep_corrected,
+                               "1 (default): the border cut leaves the borders of a label drawn with more than one "
+                               "stroke as propagated (README, \"Strokes a user needs\"); 0: it cuts them too")
+                    ->check(CLI::Range(0, 1));
                 sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
                                "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "
                                "border cut (README, \"Strokes a user needs\"); 0 off")

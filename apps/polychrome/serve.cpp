@@ -34,7 +34,7 @@ struct ServeArgs {
   int port = 8765;
   bool basic = false, log = false, no_refinement = false;
   double cut_stroke_guard = -1;
-  bool cut_keep_corrected = false;
+  int cut_keep_corrected = -1;
 };
 
 int g_signal_pipe[2] = {-1, -1};
@@ -93,7 +93,7 @@ int run_serve(const ServeArgs& a) {
   so.colorizer.method = a.basic ? Method::Basic : Method::Full;
   if (a.no_refinement) so.colorizer.refinement.enabled = false;
   if (a.cut_stroke_guard >= 0) so.colorizer.refinement.stroke_guard = a.cut_stroke_guard;
-  if (a.cut_keep_corrected) so.colorizer.refinement.keep_corrected_pairs = true;
+  if (a.cut_keep_corrected >= 0) so.colorizer.refinement.keep_corrected_pairs = a.cut_keep_corrected != 0;
   so.colorizer.progress = stderr_progress(common().quiet);
   so.proxy_faces = proxy_faces;
   // For the browser tests only: hold each full-resolution band this long, so that the page's
@@ -180,9 +180,10 @@ Register reg{{"serve",
                 sub.add_flag("--log", a->log, "One line per request on stderr");
                 sub.add_flag("--no-refinement", a->no_refinement,
                              "Face labels (/api/face-labels, region exports) as propagated, without the border cut");
-                sub.add_flag("--cut-keep-corrected", a->cut_keep_corrected,
-                             "The border cut leaves the borders of a label drawn with more than one stroke as "
-                             "propagated (README, \"Strokes a user needs\"); off by default");
+                sub.add_option("--cut-keep-corrected", a->cut_keep_corrected,
+                               "1 (default): the border cut leaves the borders of a label drawn with more than one "
+                               "stroke as propagated (README, \"Strokes a user needs\"); 0: it cuts them too")
+                    ->check(CLI::Range(0, 1));
                 sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
                                "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "
                                "border cut (as colorize's option); 0 off")

@@ -260,16 +260,17 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       if (label_of[u] >= 0 && label_of[u] == label_of[w]) parent[root(u)] = root(w);
     };
     // Joined across an edge, and through a common neighbour (a stroke's faces' closest vertices
-    // can be two edges apart): per vertex, its constrained neighbours of one label are joined.
-    std::vector<std::vector<int>> around(nv);
-    for (const auto& e : topo.edges) {
-      join(e[0], e[1]);
-      if (label_of[e[1]] >= 0) around[e[0]].push_back(e[1]);
-      if (label_of[e[0]] >= 0) around[e[1]].push_back(e[0]);
-    }
-    for (int v = 0; v < nv; ++v)
-      for (size_t i = 1; i < around[v].size(); ++i)
-        for (size_t j = 0; j < i; ++j) join(around[v][i], around[v][j]);
+    // can be two edges apart): per vertex, the first constrained neighbour of up to two labels
+    // seen, which every later constrained neighbour of the same label joins.
+    std::vector<std::array<int, 2>> first(nv, {-1, -1});
+    auto meet = [&](int x, int u) {
+      if (label_of[u] < 0) return;
+      for (int& s : first[x]) {
+        if (s < 0) return void(s = u);
+        if (label_of[s] == label_of[u]) return join(s, u);
+      }
+    };
+    for (const auto& e : topo.edges) join(e[0], e[1]), meet(e[0], e[1]), meet(e[1], e[0]);
     std::vector<int> groups(K, 0);
     for (int v : strokes->vertices)
       if (root(v) == v) ++groups[label_of[v]];

@@ -321,7 +321,8 @@ TEST(LabelRefinement, ACorrectedLabelKeepsItsPropagatedBorder) {
     return c;
   };
   const Constraints once = columns({9.5}), twice = columns({7.5, 9.5});
-  const std::vector<int> cut = refine_face_labels(m, t, lp, before, o, {}, &twice);  // the option off
+  o.keep_corrected_pairs = false;
+  const std::vector<int> cut = refine_face_labels(m, t, lp, before, o, {}, &twice);
   int moved = 0;
   for (int f = 0; f < m.num_faces(); ++f) {
     EXPECT_EQ(cut[f], face_x(m, f) > 6 ? 1 : 0) << f;
