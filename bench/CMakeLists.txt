@@ -11,6 +11,3 @@ if(TARGET polychrome_server)  # the second table: strokes through the app's sess
   target_link_libraries(polychrome_bench_proxy PRIVATE polychrome_server nlohmann_json::nlohmann_json)
   target_compile_definitions(polychrome_bench_proxy PRIVATE POLYCHROME_BENCH_SESSION)
 endif()
-add_executable(stroke_probe stroke_probe.cpp)
-target_link_libraries(stroke_probe PRIVATE polychrome_core)
-set_target_properties(stroke_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
