@@ -349,8 +349,8 @@ Register reg{{"colorize",
                                "changes of the local diameter are cheaper; 0 (default) off")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--cut-keep-corrected", a->cut_keep_corrected,
-                               "1 (default): the border cut leaves the borders of a label drawn with more than one "
-                               "stroke as propagated (README, \"Strokes a user needs\"); 0: it cuts them too")
+                               "1: the border cut leaves the borders of a label drawn with more than one "
+                               "stroke as propagated (README, \"Strokes a user needs\"); 0 (default): it cuts them too")
                     ->check(CLI::Range(0, 1));
                 sub.add_option("--cut-stroke-guard", a->cut_stroke_guard,
                                "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "

@@ -58,10 +58,10 @@ struct RefinementOptions {
   /// correction, and the cut, which the user does not see, should not move the border the
   /// correction made. Strokes are the connected groups of a label's constrained vertices (two
   /// vertices at most two mesh edges apart are in one group). Needs the strokes; false: off.
-  /// On by default since session 8: the robot user (error robot, extra strokes to reach 0.95)
-  /// dev 0.95 → 0.74, sweep 2.20 → 2.11; no PSB one-stroke scribble set has a label with two
-  /// strokes, so the one-stroke scores do not change (README, "Strokes a user needs").
-  bool keep_corrected_pairs = true;
+  /// Measured (session 8): the robot user (error robot, extra strokes to reach 0.95) dev 0.95 →
+  /// 0.74, sweep 2.20 → 2.11; the one-stroke PSB scores do not change. Off: the demo camel's
+  /// strokes (several per label) then skip the cut entirely (README, "Strokes a user needs").
+  bool keep_corrected_pairs = false;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
