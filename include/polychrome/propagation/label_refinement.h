@@ -53,6 +53,15 @@ struct RefinementOptions {
   /// through faces labeled L) is sure L, so the cut cannot move a border back toward a stroke
   /// nearer than that. Needs the strokes (refine_face_labels' `strokes`); 0: off.
   double stroke_guard = 0.0;
+  /// A pair of labels of which one was drawn with more than one stroke keeps its propagated
+  /// border (the cut leaves that pair's band as it is): a second stroke of a label is a
+  /// correction, and the cut, which the user does not see, should not move the border the
+  /// correction made. Strokes are the connected groups of a label's constrained vertices (two
+  /// vertices at most two mesh edges apart are in one group). Needs the strokes; false: off.
+  /// Measured (session 8): the robot user (error robot, extra strokes to reach 0.95) dev 0.95 →
+  /// 0.74, sweep 2.20 → 2.11; the one-stroke PSB scores do not change. Off: the demo camel's
+  /// strokes (several per label) then skip the cut entirely (README, "Strokes a user needs").
+  bool keep_corrected_pairs = false;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
