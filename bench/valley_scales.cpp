@@ -25,6 +25,7 @@
 
 #include <Eigen/Geometry>
 
+#include "bench_support.h"
 #include "polychrome/field/valleys.h"
 #include "polychrome/geometry/curvature.h"
 #include "polychrome/geometry/diffusion.h"
@@ -44,26 +45,6 @@ double cpu_now() {
 }
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-/// 1 → 4 midpoint subdivision (as polychrome_bench's).
-Mesh subdivide(const Mesh& m) {
-  Topology topo = build_topology(m);
-  std::vector<Vec3> p = m.positions;
-  const int nv = m.num_vertices();
-  for (const auto& e : topo.edges) p.push_back(0.5 * (m.positions[e[0]] + m.positions[e[1]]));
-  std::vector<Tri> t;
-  t.reserve(4 * m.triangles.size());
-  for (int f = 0; f < m.num_triangles(); ++f) {
-    const Tri& a = m.triangles[f];
-    const auto& te = topo.triangle_edges[f];
-    if (te[0] < 0 || te[1] < 0 || te[2] < 0) continue;
-    int m0 = nv + te[0], m1 = nv + te[1], m2 = nv + te[2];
-    t.push_back({a[0], m2, m1});
-    t.push_back({a[1], m0, m2});
-    t.push_back({a[2], m1, m0});
-    t.push_back({m0, m1, m2});
-  }
-  return Mesh::from_triangles(std::move(p), std::move(t));
-}
 
 struct Faces {  // valley faces: centroids and areas
   std::vector<Vec3> c;
@@ -139,7 +120,7 @@ int main(int argc, char** argv) {
   std::printf("%-6s %9s %10s %8s %8s %6s %6s %7s %7s %7s %7s %9s %9s %9s\n", "level", "faces", "median b", "sigma/b",
               "passes", "c", "tau*b", "valley", "area%", "wall s", "cpu s", "coverage", "precision", "length/1x");
   for (int level = 0; level <= levels; ++level) {
-    if (level > 0) mesh = subdivide(mesh);
+    if (level > 0) mesh = bench::subdivide(mesh);
     const Topology topo = build_topology(mesh);
     double t0 = now(), c0 = cpu_now();
     const Curvature curv = principal_curvatures(mesh, topo, vertex_normals(mesh, topo));

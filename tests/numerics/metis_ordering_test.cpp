@@ -11,28 +11,14 @@
 #include "../../src/numerics/metis_ordering.h"
 #include "../../src/numerics/sparse_cholesky.h"
 #include "polychrome/topology.h"
+#include "system_pattern.h"
 #include "test_support.h"
 
 namespace polychrome::numerics {
 namespace {
 
-struct System {
-  int n = 0;
-  std::vector<int> col_start, col_rows;
-};
-
-System pattern(const Topology& topo) {
-  System s;
-  s.n = static_cast<int>(topo.ring_offset.size() - 1);
-  for (int j = 0; j < s.n; ++j) {
-    s.col_start.push_back(static_cast<int>(s.col_rows.size()));
-    for (int r = topo.ring_offset[j]; r < topo.ring_offset[j + 1] && topo.ring_vertex[r] < j; ++r)
-      s.col_rows.push_back(topo.ring_vertex[r]);
-    s.col_rows.push_back(j);
-  }
-  s.col_start.push_back(static_cast<int>(s.col_rows.size()));
-  return s;
-}
+using test_pattern::pattern;
+using test_pattern::System;
 
 Mesh grid(int side) { return test::height_field(side - 1, side - 1, 1.0, 1.0, [](double, double) { return 0.0; }); }
 
