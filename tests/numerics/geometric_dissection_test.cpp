@@ -115,13 +115,7 @@ TEST(GeometricDissection, ASolveWithItEqualsASolveWithAmd) {
   std::uniform_real_distribution<double> u(0.1, 1.0);
   std::vector<double> w(topo.edges.size());
   for (double& x : w) x = u(rng);
-  std::vector<double> values(s.col_rows.size(), 0.0), diag(s.n, 0.01);
-  for (size_t e = 0; e < topo.edges.size(); ++e) diag[topo.edges[e][0]] += w[e], diag[topo.edges[e][1]] += w[e];
-  for (int j = 0; j < s.n; ++j)
-    for (int p = s.col_start[j]; p < s.col_start[j + 1]; ++p) {
-      const int i = s.col_rows[p];
-      values[p] = i == j ? diag[j] : -w[topo.find_edge(i, j)];
-    }
+  const std::vector<double> values = test_pattern::shifted_laplacian_values(topo, s, w, 0.01);
   std::vector<double> b(s.n);
   for (double& x : b) x = u(rng) - 0.5;
   const std::vector<int> order = geometric_nested_dissection(mesh.positions, topo.ring_offset, topo.ring_vertex);
