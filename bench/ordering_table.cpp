@@ -43,6 +43,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// Calls f(key, value) for each "key=value" of a '+'-separated spec ("niter=1+ctype=rm"); parts
+/// without '=' are skipped.
+void for_each_setting(const std::string& spec, const std::function<void(const std::string&, const std::string&)>& f) {
+  std::stringstream ss(spec);
+  std::string kv;
+  while (std::getline(ss, kv, '+')) {
+    const size_t eq = kv.find('=');
+    if (eq != std::string::npos) f(kv.substr(0, eq), kv.substr(eq + 1));
+  }
+}
+
 double thread_cpu() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -67,12 +78,7 @@ std::vector<int> metis_order(const Topology& topo, const std::string& spec) {
   std::vector<idx_t> perm(n), iperm(n);
   idx_t options[METIS_NOPTIONS];
   METIS_SetDefaultOptions(options);
-  std::stringstream ss(spec);
-  std::string kv;
-  while (std::getline(ss, kv, '+')) {
-    const size_t eq = kv.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+  for_each_setting(spec, [&](const std::string& k, const std::string& v) {
     if (k == "niter") options[METIS_OPTION_NITER] = std::stoi(v);
     else if (k == "compress") options[METIS_OPTION_COMPRESS] = std::stoi(v);
     else if (k == "ctype") options[METIS_OPTION_CTYPE] = v == "rm" ? METIS_CTYPE_RM : METIS_CTYPE_SHEM;
@@ -83,7 +89,7 @@ std::vector<int> metis_order(const Topology& topo, const std::string& spec) {
     else if (k == "pfactor") options[METIS_OPTION_PFACTOR] = std::stoi(v);
     else if (k == "rtype") options[METIS_OPTION_RTYPE] = v == "2" ? METIS_RTYPE_SEP2SIDED : METIS_RTYPE_SEP1SIDED;
     else throw std::runtime_error("unknown METIS option " + k);
-  }
+  });
   if (METIS_NodeND(&n, xadj.data(), adj.data(), nullptr, options, perm.data(), iperm.data()) != METIS_OK)
     throw std::runtime_error("METIS_NodeND failed");
   return std::vector<int>(perm.begin(), perm.end());  // perm: position → vertex (METIS's manual)
@@ -121,18 +127,13 @@ NesdisResult nesdis(const Pattern& p, const std::string& spec) {
   cc->nmethods = 1;
   cc->method[0].ordering = CHOLMOD_NESDIS;
   cc->postorder = true;
-  std::stringstream ss(spec);
-  std::string kv;
-  while (std::getline(ss, kv, '+')) {
-    const size_t eq = kv.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+  for_each_setting(spec, [&](const std::string& k, const std::string& v) {
     if (k == "small") cc->method[0].nd_small = std::stoi(v);
     else if (k == "camd") cc->method[0].nd_camd = std::stoi(v);
     else if (k == "compress") cc->method[0].nd_compress = std::stoi(v);
     else if (k == "oksep") cc->method[0].nd_oksep = std::stod(v);
     else throw std::runtime_error("unknown nesdis option " + k);
-  }
+  });
   if (p.n > 1000000)
     for (int k = 0; k < 3; ++k) cc->nrelax[k] = (size_t[]){4, 16, 48}[k], cc->zrelax[k] = (double[]){0.8, 0.1, 0.05}[k];
   const size_t nnz = p.col_rows.size();
