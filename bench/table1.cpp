@@ -118,6 +118,10 @@ struct Row {
   // Their CPU time (user + system, all threads), and that of the refac column's solve.
   double line_cpu = 0, line_solve_cpu = 0, refactor_cpu = 0;
   double cut = 0;  // label_refinement's cut of the 10-stroke solve's face labels
+  // Colorizer::correction_strokes of the 10 strokes after the rebase (the cut's leave-one-out
+  // corrections): wall and CPU time, strokes of labels drawn more than once, corrections found.
+  double loo = 0, loo_cpu = 0;
+  int loo_strokes = 0, loo_corrections = 0;
   // The preprocessing cache: file size, load time, the first solve after a cached start, the
   // cached start's peak resident set (−1: not measured) and the process's peak before it.
   double cache_mib = 0, load = 0, cached_solve = 0, cached_peak_mib = -1, peak_before_cached_mib = 0;
@@ -267,6 +271,20 @@ Row measure(const std::string& name, const std::string& path, int subdivisions, 
   }
   if (huge_row) s10 = {};  // no reference to compare with: one coloring held at a time, as a program
   c.rebase();  // while the user draws the next stroke: refactorize at these 10 (as the server does)
+  if (!updates_only) {  // the face labels' leave-one-out corrections, as the server's answer computes them
+    t0 = now();
+    const double c0 = cpu_now();
+    const std::vector<char> corrections = c.correction_strokes(c10);
+    r.loo = now() - t0, r.loo_cpu = cpu_now() - c0;
+    const std::vector<int> group = stroke_groups(c.mesh().num_vertices(), c.topology(), c10);
+    std::vector<int> strokes_of(c10.num_labels(), 0);
+    for (size_t i = 0; i < c10.vertices.size(); ++i) strokes_of[c10.labels[i]] += group[c10.vertices[i]] == c10.vertices[i];
+    for (size_t i = 0; i < c10.vertices.size(); ++i)
+      if (group[c10.vertices[i]] == c10.vertices[i]) {
+        r.loo_strokes += strokes_of[c10.labels[i]] > 1;
+        r.loo_corrections += corrections[i] != 0;
+      }
+  }
   // add and rm: medians of `repeat` rounds (a single sample is noise on a loaded machine), wall and
   // CPU time (user + system, all threads). Round 0 adds stroke 11 and removes stroke 1 (the
   // table's historical pair); round i > 0 adds another stroke and removes stroke i + 1 (mod 10).
@@ -528,6 +546,9 @@ int main(int argc, char** argv) {
     std::printf("%-16s add, rm: medians of %d rounds, wall %.1f, %.1f ms, CPU %.1f, %.1f ms; rmbig: %d vertices erased, %s\n",
                 "", repeat, 1000 * r.add, 1000 * r.remove, 1000 * r.add_cpu, 1000 * r.remove_cpu, r.points_big,
                 r.rmbig_approx ? "approximate first answer" : "exact at once");
+    std::printf("%-16s loo: the cut's leave-one-out corrections of the 10 strokes after the rebase (%d of them of a label "
+                "drawn more than once, %d corrections): wall %.1f ms, CPU %.1f ms\n",
+                "", r.loo_strokes, r.loo_corrections, 1000 * r.loo, 1000 * r.loo_cpu);
     if (r.line > 0)
       std::printf("%-16s line, lsolve: wall %.0f, %.0f ms, CPU %.0f, %.0f ms; refac: wall %.0f ms, CPU %.0f ms\n", "",
                   1000 * r.line, 1000 * r.line_solve, 1000 * r.line_cpu, 1000 * r.line_solve_cpu,

@@ -160,6 +160,7 @@ struct Result {
   std::vector<int> face_labels;       // #F: as propagated, then (once `cut` has run) after the cut
   LabelProbabilities probabilities;   // #V × K
   Constraints constraints;            // what they were solved for (the cut's stroke guard)
+  std::vector<char> corrections;      // per constrained vertex: its stroke is a correction (the cut's)
   int labels = 0;
   std::vector<std::string> label_colors;
   mutable std::once_flag cut;
@@ -261,7 +262,7 @@ class Session {
       std::call_once(w.cut, [&] {
         if (w.labels >= 2 && refinement_.enabled)
           w.face_labels = refine_face_labels(colorizer_->mesh(), colorizer_->topology(), w.probabilities, w.face_labels,
-                                             refinement_, colorizer_->cut_factors(), &w.constraints);
+                                             refinement_, colorizer_->cut_factors(), &w.constraints, w.corrections);
       });
     }
     const int* data = r->face_labels.data();
@@ -308,6 +309,8 @@ class Session {
         r->labels = k.num_labels();
         r->label_colors = k.label_colors;
         r->probabilities = c.last_probabilities();
+        // While the colorizer is at this solve (leave-one-out updates of its factorization).
+        if (needs_corrections(refinement_)) r->corrections = c.correction_strokes(k, refinement_.correction);
         r->constraints = std::move(k);
       }
     }

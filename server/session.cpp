@@ -298,14 +298,28 @@ struct Session::Impl {
     const RefinementOptions options = refinement;
     const std::function<void(long)> hook = before_cut;
     const long at_version = version;
+    // Which strokes are corrections (correction_strokes.h), as the CLI's colorize finds them:
+    // leave-one-out updates of the colorizer's factorization, so under the lock. The proxied
+    // session has none (its factorization is the proxy's): its cut keeps no correction's border.
+    std::vector<char> corrections;
+    std::exception_ptr corrections_error;
+    if (mine && needs_corrections(options) && colorizer && !proxied) {
+      try {
+        corrections = colorizer->correction_strokes(probabilities->constraints, options.correction);
+      } catch (...) {
+        corrections_error = std::current_exception();
+      }
+    }
     lock.unlock();
     if (mine) {
       try {
+        if (corrections_error) std::rethrow_exception(corrections_error);
         const LabelProbabilities& lp = probabilities->get();
         if (propagate) propagated = coloring_from_probabilities(input, probabilities->constraints, lp, true).face_labels;
         if (hook) hook(at_version);
         promise.set_value(std::make_shared<const std::vector<int>>(
-            refine_face_labels(input, topology, lp, propagated, options, cut_factors, &probabilities->constraints)));
+            refine_face_labels(input, topology, lp, propagated, options, cut_factors, &probabilities->constraints,
+                               corrections)));
       } catch (...) {
         promise.set_exception(std::current_exception());
       }

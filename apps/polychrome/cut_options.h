@@ -19,10 +19,11 @@ struct CutArgs {
                    "stroke as propagated (README, \"Strokes a user needs\"); 0 (default): it cuts them too")
         ->check(CLI::Range(0, 1));
     sub.add_option("--cut-keep-corrections", keep_corrections,
-                   "Corrections (a later stroke of a label in a region of that label holding an earlier "
-                   "one) in the border cut: 2: the band faces of the whole corrected region keep their "
-                   "propagated label; 1: only those nearest the correction do; 0 (default): they are "
-                   "cut too (README, \"Strokes a user needs\")")
+                   "Corrections in the border cut (a stroke of a label drawn more than once, sharing a region "
+                   "of that label with another of its strokes, whose own vertices the solve without it labels "
+                   "otherwise while its region stands without it: one leave-one-out update per such stroke): "
+                   "2 (default): the band faces of the whole corrected region keep their propagated label; 1: "
+                   "only those nearest the correction do; 0: they are cut too (README, \"Strokes a user needs\")")
         ->check(CLI::Range(0, 2));
     sub.add_option("--cut-stroke-guard", stroke_guard,
                    "Faces within this × sqrt(mesh area) of a stroke, labeled as the stroke, are kept by the "

@@ -625,12 +625,37 @@ Coloring Colorizer::solve(const Constraints& constraints) {
     out.face_labels = face_labels_from_vertex_labels(s.mesh, s.last, out.vertex_labels);
   }
   // Face labels snapped to the best border in the fuzzy band (label_refinement.h).
-  if (s.options.refinement.enabled)
+  if (s.options.refinement.enabled) {
+    const std::vector<char> corrections = needs_corrections(s.options.refinement)
+                                              ? correction_strokes(constraints, s.options.refinement.correction)
+                                              : std::vector<char>{};
     out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement, s.cut_factors,
-                                         &constraints);
+                                         &constraints, corrections);
+  }
   out.solve_seconds = seconds_since(t0);
   out.approximate = s.last.approximate;
   return out;
+}
+
+std::vector<char> Colorizer::correction_strokes(const Constraints& constraints, const CorrectionOptions& options) {
+  Impl& s = *impl_;
+  if (!s.propagator || s.last.num_labels != constraints.num_labels() ||
+      s.last.colored.size() != size_t(s.mesh.num_vertices()))
+    throw InputError(kWhere, "correction strokes", "the constraints are not those of the last solve");
+  std::vector<int> ids(constraints.num_labels());
+  for (int k = 0; k < constraints.num_labels(); ++k) {
+    const auto it = s.label_ids.find(constraints.label_colors[k]);
+    if (it == s.label_ids.end()) throw InputError(kWhere, "correction strokes", "a label the last solve did not have");
+    ids[k] = it->second;
+  }
+  const SolveWithout without = [&](const std::vector<int>& vertices, const std::vector<int>& labels,
+                                   LabelProbabilities* out) {
+    if (!s.propagator->solve_update(vertices, labels, ids, out)) return false;
+    if (s.options.distance_compensation.strength > 0)  // as solve() reads its probabilities
+      compensate_distance(s.mesh, s.topo, vertices, labels, s.options.distance_compensation, *out);
+    return true;
+  };
+  return polychrome::correction_strokes(s.topo, constraints, s.last, without, options);
 }
 
 double Colorizer::rebase() {

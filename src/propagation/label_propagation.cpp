@@ -30,6 +30,7 @@
 #include <cstring>
 #include <deque>
 #include <string>
+#include <utility>
 
 
 #include <Eigen/Dense>
@@ -924,9 +925,13 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
   return solve(vertices, labels, ids);
 }
 
-LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, const std::vector<int>& labels,
-                                          const std::vector<int>& label_ids) {
-  Impl& s = *impl_;
+namespace {
+
+/// solve()'s checks of a constraint set: sizes, unique label ids, vertex ids and labels in range,
+/// no vertex given twice. Returns the constraints sorted by vertex (the cache's key).
+std::pair<std::vector<int>, std::vector<int>> checked_constraints(int n, const std::vector<int>& vertices,
+                                                                  const std::vector<int>& labels,
+                                                                  const std::vector<int>& label_ids) {
   const int num_labels = static_cast<int>(label_ids.size());
   if (vertices.size() != labels.size())
     throw InputError(kWhere, "constraints", std::to_string(vertices.size()) + " vertices but " +
@@ -937,9 +942,9 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
     if (std::adjacent_find(sorted_ids.begin(), sorted_ids.end()) != sorted_ids.end())
       throw InputError(kWhere, "constraints", "label ids are not unique");
   }
-  std::vector<char> seen(s.n, 0);
+  std::vector<char> seen(n, 0);
   for (size_t q = 0; q < vertices.size(); ++q) {
-    if (vertices[q] < 0 || vertices[q] >= s.n)
+    if (vertices[q] < 0 || vertices[q] >= n)
       throw InputError(kWhere, "constraint " + std::to_string(q), "vertex " + std::to_string(vertices[q]) + " out of range");
     if (labels[q] < 0 || labels[q] >= num_labels)
       throw InputError(kWhere, "constraint " + std::to_string(q),
@@ -947,12 +952,60 @@ LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, cons
     if (seen[vertices[q]]) throw InputError(kWhere, "constraint " + std::to_string(q), "vertex given twice");
     seen[vertices[q]] = 1;
   }
-  // Same constraint set as a recent solve (e.g. a stroke removed again): reuse its result.
   std::vector<int> order(vertices.size());
   for (size_t q = 0; q < order.size(); ++q) order[q] = static_cast<int>(q);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return vertices[a] < vertices[b]; });
   std::vector<int> sv(order.size()), sl(order.size());
   for (size_t q = 0; q < order.size(); ++q) sv[q] = vertices[order[q]], sl[q] = labels[order[q]];
+  return {std::move(sv), std::move(sl)};
+}
+
+}  // namespace
+
+bool LabelPropagator::solve_update(const std::vector<int>& vertices, const std::vector<int>& labels,
+                                   const std::vector<int>& label_ids, LabelProbabilities* out) {
+  Impl& s = *impl_;
+  auto [sv, sl] = checked_constraints(s.n, vertices, labels, label_ids);
+  const int K = static_cast<int>(label_ids.size());
+  for (const CacheEntry& c : s.cache)
+    if (c.ids == label_ids && c.vertices == sv && c.labels == sl) {
+      *out = c.result;
+      out->factor_seconds = out->solve_seconds = 0;
+      out->incremental = true;
+      out->changed_rows = 0;
+      return true;
+    }
+  if (s.n == 0 || !s.weights.symmetric || !s.options.incremental || !s.factor_numeric || s.base_label.empty() || K < 1)
+    return false;
+  // As solve_symmetric, without touching the base, `pending` or the cache.
+  LabelProbabilities r;
+  r.num_labels = K;
+  std::vector<int> col_of(s.n, -1);
+  for (size_t q = 0; q < sv.size(); ++q) col_of[sv[q]] = sl[q];
+  std::vector<char> has_scribble(s.num_components, 0);
+  for (int v : sv) has_scribble[s.component[v]] = 1;
+  std::vector<char> identity(s.n, 0);
+  r.colored.assign(s.n, 1);
+  for (int v = 0; v < s.n; ++v) {
+    if (!has_scribble[s.component[v]]) identity[v] = 1, r.colored[v] = 0, ++r.uncolored;
+    if (col_of[v] >= 0) identity[v] = 1;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double> X;
+  if (!s.solve_from_base(col_of, label_ids, identity, &X, &r.changed_rows)) return false;
+  r.incremental = true;
+  r.solve_seconds = seconds_since(t0);
+  s.probabilities(col_of, K, X, &r);
+  *out = std::move(r);
+  return true;
+}
+
+LabelProbabilities LabelPropagator::solve(const std::vector<int>& vertices, const std::vector<int>& labels,
+                                          const std::vector<int>& label_ids) {
+  Impl& s = *impl_;
+  const int num_labels = static_cast<int>(label_ids.size());
+  auto [sv, sl] = checked_constraints(s.n, vertices, labels, label_ids);
+  // Same constraint set as a recent solve (e.g. a stroke removed again): reuse its result.
   for (auto it = s.cache.begin(); it != s.cache.end(); ++it)
     if (it->ids == label_ids && it->vertices == sv && it->labels == sl) {
       s.pending = {};

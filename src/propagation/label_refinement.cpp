@@ -72,39 +72,6 @@ std::vector<char> source_side(const Network& net, int source, int sink) {
   return side;
 }
 
-/// The strokes of `strokes`: connected groups of a label's constrained vertices (two vertices at
-/// most two mesh edges apart are in one group). Per vertex, its group's root vertex (−1: not
-/// constrained).
-std::vector<int> stroke_groups(const Mesh& mesh, const Topology& topo, const Constraints& strokes) {
-  const int nv = mesh.num_vertices();
-  std::vector<int> label_of(nv, -1), parent(nv);
-  for (size_t i = 0; i < strokes.vertices.size(); ++i) label_of[strokes.vertices[i]] = strokes.labels[i];
-  for (int v = 0; v < nv; ++v) parent[v] = v;
-  auto root = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  auto join = [&](int u, int w) {
-    if (label_of[u] >= 0 && label_of[u] == label_of[w]) parent[root(u)] = root(w);
-  };
-  // Joined across an edge, and through a common neighbour (a stroke's faces' closest vertices
-  // can be two edges apart): per vertex, the first constrained neighbour of up to two labels
-  // seen, which every later constrained neighbour of the same label joins.
-  std::vector<std::array<int, 2>> first(nv, {-1, -1});
-  auto meet = [&](int x, int u) {
-    if (label_of[u] < 0) return;
-    for (int& s : first[x]) {
-      if (s < 0) return void(s = u);
-      if (label_of[s] == label_of[u]) return join(s, u);
-    }
-  };
-  for (const auto& e : topo.edges) join(e[0], e[1]), meet(e[0], e[1]), meet(e[1], e[0]);
-  std::vector<int> out(nv, -1);
-  for (int v = 0; v < nv; ++v)
-    if (label_of[v] >= 0) out[v] = root(v);
-  return out;
-}
-
 }  // namespace
 
 std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs, const std::vector<double>& capacity,
@@ -133,7 +100,8 @@ std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs
 
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
                                     const std::vector<int>& face_labels, const RefinementOptions& options,
-                                    const std::vector<double>& cut_factors, const Constraints* strokes) {
+                                    const std::vector<double>& cut_factors, const Constraints* strokes,
+                                    const std::vector<char>& corrections) {
   const int nf = mesh.num_faces(), K = lp.num_labels;
   if (static_cast<int>(face_labels.size()) != nf)
     throw InputError(kWhere, "face labels", std::to_string(face_labels.size()) + " for " + std::to_string(nf) + " faces");
@@ -151,6 +119,9 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     if (!strokes->strokes.empty() && strokes->strokes.size() != strokes->vertices.size())
       throw InputError(kWhere, "strokes", "stroke indices and vertices differ in number");
   }
+  if (!corrections.empty() && (!strokes || corrections.size() != strokes->vertices.size()))
+    throw InputError(kWhere, "corrections", std::to_string(corrections.size()) + " flags for " +
+                                                std::to_string(strokes ? strokes->vertices.size() : 0) + " constrained vertices");
   if (!options.enabled || K < 2) return face_labels;
   // Per face: mean propagated values, its two leading labels and their margin.
   std::vector<int> first_label(nf, -1), second_label(nf, -1);
@@ -284,7 +255,7 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       if (dist[f] <= radius) fuzzy[f] = 0;
   }
   std::vector<int> group;  // per vertex: its stroke (a root vertex) when constrained, else -1
-  if (strokes && (options.keep_corrected_pairs || corrected)) group = stroke_groups(mesh, topo, *strokes);
+  if (strokes && (options.keep_corrected_pairs || corrected)) group = stroke_groups(mesh.num_vertices(), topo, *strokes);
   if (strokes && options.keep_corrected_pairs) {  // labels drawn with several strokes: their pairs keep their border
     std::vector<int> groups(K, 0);
     for (size_t i = 0; i < strokes->vertices.size(); ++i)
@@ -292,14 +263,17 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     for (int f = 0; f < nf; ++f)
       if (fuzzy[f] && (groups[first_label[f]] > 1 || groups[second_label[f]] > 1)) fuzzy[f] = 0;
   }
-  if (corrected && strokes->strokes.size() == strokes->vertices.size()) {
-    // A stroke's order: the first (in drawing order) of its vertices' strokes. Its seeds: the
-    // faces of its own label (as propagated) holding one of its vertices.
+  const bool in_order = options.corrections_in_order;
+  if (corrected && (in_order ? strokes->strokes.size() : corrections.size()) == strokes->vertices.size()) {
+    // A stroke's order (corrections_in_order): the first (in drawing order) of its vertices'
+    // strokes. Its seeds: the faces of its own label (as propagated) holding one of its vertices.
     const int nv = mesh.num_vertices();
     std::vector<int> order(nv, std::numeric_limits<int>::max()), label_of(nv, -1);
+    std::vector<char> correction(nv, 0), label_corrected(K, 0);
     for (size_t i = 0; i < strokes->vertices.size(); ++i) {
       const int r = group[strokes->vertices[i]];
-      order[r] = std::min(order[r], strokes->strokes[i]);
+      if (in_order) order[r] = std::min(order[r], strokes->strokes[i]);
+      else if (corrections[i]) correction[r] = 1;
       label_of[strokes->vertices[i]] = strokes->labels[i];
     }
     std::vector<std::pair<int, int>> seeds;  // (face, stroke root)
@@ -308,8 +282,8 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
         const int v = mesh.face_vertices[q];
         if (group[v] >= 0 && face_labels[f] >= 0 && label_of[v] == face_labels[f]) seeds.emplace_back(f, group[v]);
       }
-    // Regions: connected faces of one (propagated) label. A stroke is a correction where a
-    // region it seeds holds an earlier stroke of its label.
+    // Regions: connected faces of one (propagated) label. In order, a stroke is a correction
+    // where a region it seeds holds an earlier stroke of its label.
     std::vector<int> region(nf);
     for (int f = 0; f < nf; ++f) region[f] = f;
     auto root = [&](int f) {
@@ -319,11 +293,14 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
     for (size_t e = 0; e < ne; ++e)
       if (dual_f[e] >= 0 && face_labels[dual_f[e]] >= 0 && face_labels[dual_f[e]] == face_labels[dual_g[e]])
         region[root(dual_f[e])] = root(dual_g[e]);
-    std::vector<int> region_first(nf, std::numeric_limits<int>::max());
-    for (const auto& [f, r] : seeds) region_first[root(f)] = std::min(region_first[root(f)], order[r]);
-    std::vector<char> correction(nv, 0), label_corrected(K, 0);
+    if (in_order) {
+      std::vector<int> region_first(nf, std::numeric_limits<int>::max());
+      for (const auto& [f, r] : seeds) region_first[root(f)] = std::min(region_first[root(f)], order[r]);
+      for (const auto& [f, r] : seeds)
+        if (region_first[root(f)] < order[r]) correction[r] = 1;
+    }
     for (const auto& [f, r] : seeds)
-      if (region_first[root(f)] < order[r]) correction[r] = 1, label_corrected[face_labels[f]] = 1;
+      if (correction[r]) label_corrected[face_labels[f]] = 1;
     if (options.keep_corrections == RefinementOptions::Corrections::region) {  // all strokes of a corrected region
       std::vector<char> region_corrected(nf, 0);
       for (const auto& [f, r] : seeds)

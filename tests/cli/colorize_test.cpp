@@ -287,24 +287,40 @@ TEST(Cli, ConcavityFlagsMoveTheBorderToTheConcaveCrease) {
 // `--bottleneck-band T` reaches BottleneckOptions (propagation/bottleneck_labels): on a plate with
 // two strokes it runs and labels each half as its stroke, a band outside [0, 1] is bad usage (exit 2).
 TEST(Cli, CorrectionsKeepTheirPropagatedBordersInTheCut) {
-  // The demo camel draws its body in several strokes of one label, so with
-  // --cut-keep-corrections 2 those strokes' regions keep their propagated borders: the cut moves
-  // fewer faces away from the propagated labels than with 0 (the default, the cut everywhere).
+  // The demo camel draws its body in 4 strokes of one color, its head in 2 (one on either side)
+  // and each leg in one: parts drawn in several strokes, not corrections (correction_strokes.h),
+  // so the cut moves as many faces with --cut-keep-corrections 2 (the default) as with 0 (session
+  // 9's drawing-order rule kept the body's, head's and legs' borders: the cut moved 14 faces
+  // instead of 179). A body-colored stroke added on a hind leg, below the body's border, is a
+  // correction: with 2 the cut then moves fewer faces than with 0 (its region keeps its borders).
   const std::string dir = test::temp_dir();
   const std::string base = test::binary() + " colorize -q --no-cache -o " + q(dir + "/o.ply");
+  std::string text = test::read_text(std::string(POLYCHROME_SOURCE_DIR) + "/demo/camel.scribbles.json");
+  const size_t last = text.rfind(']');
+  ASSERT_NE(last, std::string::npos);
+  const std::string corrected = dir + "/corrected.json";
+  test::write_text(corrected, text.substr(0, last) + R"(,{"color":"#d2a866","points":[{"position":[0.091,-0.08,-0.45]},{"position":[0.091,-0.1,-0.45]}]}]})");
+  auto moved = [&](const std::string& args, const std::string& name) {
+    std::string log;
+    EXPECT_EQ(test::run(base + args + " --no-refinement --face-labels " + q(dir + "/" + name + "-none.seg"), &log), 0) << log;
+    int out[2] = {0, 0};
+    for (int k : {0, 2}) {
+      const std::string seg = dir + "/" + name + std::to_string(k) + ".seg";
+      EXPECT_EQ(test::run(base + args + " --cut-keep-corrections " + std::to_string(k) + " --face-labels " + q(seg), &log), 0)
+          << log;
+      const std::vector<int> none = test::read_ints(dir + "/" + name + "-none.seg"), cut = test::read_ints(seg);
+      EXPECT_EQ(cut.size(), none.size());
+      for (size_t f = 0; f < std::min(cut.size(), none.size()); ++f) out[k / 2] += cut[f] != none[f];
+    }
+    return std::pair<int, int>(out[0], out[1]);
+  };
+  const auto [camel0, camel2] = moved("", "camel");
+  EXPECT_GT(camel0, 0);
+  EXPECT_EQ(camel2, camel0);  // no stroke of the camel is a correction
+  const auto [fixed0, fixed2] = moved(" -s " + q(corrected), "fixed");
+  EXPECT_GT(fixed0, 0);
+  EXPECT_LT(fixed2, fixed0);  // the added stroke is one
   std::string log;
-  ASSERT_EQ(test::run(base + " --no-refinement --face-labels " + q(dir + "/none.seg"), &log), 0) << log;
-  for (int k : {0, 2})
-    ASSERT_EQ(test::run(base + " --cut-keep-corrections " + std::to_string(k) + " --face-labels " +
-                            q(dir + "/k" + std::to_string(k) + ".seg"), &log), 0) << log;
-  const std::vector<int> none = test::read_ints(dir + "/none.seg"), k0 = test::read_ints(dir + "/k0.seg"),
-                         k2 = test::read_ints(dir + "/k2.seg");
-  ASSERT_EQ(k0.size(), none.size());
-  ASSERT_EQ(k2.size(), none.size());
-  int moved0 = 0, moved2 = 0;
-  for (size_t f = 0; f < none.size(); ++f) moved0 += k0[f] != none[f], moved2 += k2[f] != none[f];
-  EXPECT_GT(moved0, 0);
-  EXPECT_LT(moved2, moved0);
   EXPECT_EQ(test::run(base + " --cut-keep-corrections 3", &log), 2);
   std::error_code ec;
   fs::remove_all(dir, ec);

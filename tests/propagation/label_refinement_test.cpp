@@ -385,6 +385,7 @@ TEST(LabelRefinement, ACorrectionKeepsItsBorderTheFirstStrokesBorderIsCut) {
     }
   };
   const Constraints corrected = strokes({11, 8}), reversed = strokes({8, 11}), once = strokes({11});
+  o.corrections_in_order = true;  // session 9's rule (the drawing order)
   o.keep_corrections = RefinementOptions::Corrections::cut;
   expect(refine_face_labels(m, t, lp, before, o, {}, &corrected), false, false);
   o.keep_corrections = RefinementOptions::Corrections::nearest;
@@ -400,6 +401,28 @@ TEST(LabelRefinement, ACorrectionKeepsItsBorderTheFirstStrokesBorderIsCut) {
   expect(refine_face_labels(m, t, lp, before, o, {}, &once), false, false);
   unordered.strokes = {0};  // stroke indices that do not match the vertices are an input error
   EXPECT_THROW(refine_face_labels(m, t, lp, before, o, {}, &unordered), InputError);
+  // The corrections given as flags (correction_strokes.h; no drawing order needed): the stroke
+  // flagged a correction keeps the borders it holds as the order's correction did.
+  o.corrections_in_order = false;
+  Constraints plain = corrected;
+  plain.strokes.clear();
+  auto flagged = [&](double x) {  // the stroke of label 1 at x a correction
+    std::vector<char> f(plain.vertices.size(), 0);
+    for (size_t i = 0; i < f.size(); ++i) f[i] = plain.labels[i] == 1 && std::abs(m.positions[plain.vertices[i]].x() - x) < 1e-9;
+    return f;
+  };
+  o.keep_corrections = RefinementOptions::Corrections::nearest;
+  expect(refine_face_labels(m, t, lp, before, o, {}, &plain, flagged(8)), true, false);
+  expect(refine_face_labels(m, t, lp, before, o, {}, &plain, flagged(11)), false, true);
+  expect(refine_face_labels(m, t, lp, before, o, {}, &plain, flagged(3)), false, false);  // none flagged
+  expect(refine_face_labels(m, t, lp, before, o, {}, &plain), false, false);            // no flags
+  expect(refine_face_labels(m, t, lp, before, o, {}, &corrected), false, false);        // order not read
+  o.keep_corrections = RefinementOptions::Corrections::region;
+  expect(refine_face_labels(m, t, lp, before, o, {}, &plain, flagged(8)), true, true);
+  o.keep_corrections = RefinementOptions::Corrections::cut;
+  expect(refine_face_labels(m, t, lp, before, o, {}, &plain, flagged(8)), false, false);
+  EXPECT_THROW(refine_face_labels(m, t, lp, before, o, {}, &plain, std::vector<char>(3, 0)), InputError);
+  EXPECT_THROW(refine_face_labels(m, t, lp, before, o, {}, nullptr, flagged(8)), InputError);
 }
 
 TEST(LabelRefinement, ALaterStrokeInARegionOfItsOwnIsNoCorrection) {
@@ -438,6 +461,7 @@ TEST(LabelRefinement, ALaterStrokeInARegionOfItsOwnIsNoCorrection) {
     }
   };
   const Constraints apart = strokes(19), beside = strokes(3);
+  o.corrections_in_order = true;  // session 9's rule (the drawing order)
   for (auto mode : {RefinementOptions::Corrections::nearest, RefinementOptions::Corrections::region}) {
     o.keep_corrections = mode;
     expect(refine_face_labels(m, t, lp, before, o, {}, &apart), false);

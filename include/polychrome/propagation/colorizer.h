@@ -77,6 +77,13 @@ class Colorizer {
   /// Convenience: scribbles → constraints (and feature lines) → solve.
   Coloring colorize(const Scribbles& scribbles);
 
+  /// Per constrained vertex of `constraints`, which must be those of the last solve: 1 where its
+  /// stroke is a correction (correction_strokes.h: leave-one-out, each candidate's solve an update
+  /// of the propagator's factorization, LabelPropagator::solve_update, which leaves the session as
+  /// it was; a candidate no update can answer is no correction). refine_face_labels' `corrections`;
+  /// solve() passes them itself.
+  std::vector<char> correction_strokes(const Constraints& constraints, const CorrectionOptions& options = {});
+
   /// The propagation probabilities of the last solve (#V × K, row-major; see LabelProbabilities).
   const LabelProbabilities& last_probabilities() const;
 

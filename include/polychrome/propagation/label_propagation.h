@@ -133,6 +133,16 @@ class LabelPropagator {
   LabelProbabilities solve(const std::vector<int>& vertices, const std::vector<int>& labels,
                            const std::vector<int>& label_ids);
 
+  /// The same solve as an update of the current factorization only (solve()'s capacitance system:
+  /// the cost of an added or removed stroke), leaving the propagator as it was — its factorization,
+  /// its cached results and what rebase() would factorize — for a look at another constraint set
+  /// (e.g. the last one without a stroke: correction_strokes.h). Returns false, `out` untouched,
+  /// when no exact update gives it: no factorization yet, non-symmetric weights, incremental off,
+  /// a newly scribbled component, or a change beyond max_incremental_rows / max_incremental_cost.
+  /// Throws InputError as solve() does.
+  bool solve_update(const std::vector<int>& vertices, const std::vector<int>& labels,
+                    const std::vector<int>& label_ids, LabelProbabilities* out);
+
   /// Factorizes now, before any constraint is known, a base system (one anchor vertex per
   /// component, under the label id kPrefactorLabelId): the first solve() is then an update of
   /// it (capacitance system, as for an added stroke) instead of a numeric factorization (the

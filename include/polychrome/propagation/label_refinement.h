@@ -9,6 +9,7 @@
 
 #include "polychrome/mesh.h"
 #include "polychrome/propagation/concavity_weights.h"
+#include "polychrome/propagation/correction_strokes.h"
 #include "polychrome/propagation/label_propagation.h"
 #include "polychrome/scribbles/scribble_constraints.h"
 #include "polychrome/topology.h"
@@ -62,22 +63,28 @@ struct RefinementOptions {
   /// 0.74, sweep 2.20 → 2.11; the one-stroke PSB scores do not change. Off: the demo camel's
   /// strokes (several per label) then skip the cut entirely (README, "Strokes a user needs").
   bool keep_corrected_pairs = false;
-  /// Corrections keep the borders they made. A stroke of label L drawn after another stroke of L
-  /// whose (propagated) region of L it shares is a correction (strokes as in keep_corrected_pairs,
-  /// their order from the constraints' `strokes`, the drawing order; none known: no correction).
-  /// Strokes in regions of their own (the demo camel's legs, one stroke each) are not.
+  /// Corrections keep the borders they made. Which strokes are corrections is given to
+  /// refine_face_labels (`corrections`, per constrained vertex): by default the leave-one-out flags
+  /// of correction_strokes.h (a stroke of L, L drawn more than once, sharing a region of L with
+  /// another stroke of L, whose own vertices the solve without it labels otherwise; the Colorizer,
+  /// `colorize` and the server's face labels compute them). Strokes as in keep_corrected_pairs.
   ///  - nearest: each face of L or of a band of L belongs to its nearest stroke of L (along face
   ///    centroids, through such faces); band faces a correction holds keep their propagated label,
-  ///    borders nearer a label's first stroke are cut as before;
-  ///  - region: every stroke of a region holding a correction keeps the band faces it holds (the
-  ///    whole region's borders);
+  ///    the borders nearer a stroke that is no correction are cut as before;
+  ///  - region: every stroke of a (propagated) region of L holding a correction keeps the band
+  ///    faces it holds (the whole region's borders);
   ///  - cut: off, the cut as before.
-  /// Off by default (cut): region meets the robot's ≤ 0.8 on dev (0.95 → 0.74, sweep 2.20 → 2.09)
-  /// but cannot tell a user who draws one part in several strokes from one who corrects: the demo
-  /// camel's body (4 strokes) counts as corrected, and the cut then moves 14 of its faces instead
-  /// of 179 (README, "Corrections keep their region's borders").
+  /// Session 9's rule (corrections_in_order) could not tell a user who draws one part in several
+  /// strokes from one who corrects: the demo camel's body (4 strokes) counted as corrected and the
+  /// cut moved 14 of its faces instead of 179 (README, "Corrections keep their region's borders").
   enum class Corrections { cut, nearest, region };
-  Corrections keep_corrections = Corrections::cut;
+  Corrections keep_corrections = Corrections::region;
+  /// How correction_strokes tells a correction (its share and region condition).
+  CorrectionOptions correction;
+  /// Session 9's rule instead of the `corrections` given: a stroke of L drawn after another stroke
+  /// of L whose region of L it shares is a correction (order from the constraints' `strokes`, the
+  /// drawing order; none known: no correction). Kept for comparison; off.
+  bool corrections_in_order = false;
 };
 
 /// The minimum s-t cut of a graph with non-negative capacities (Dinic). Nodes 0..n−1; returns
@@ -90,10 +97,20 @@ std::vector<char> minimum_cut(int n, const std::vector<std::array<int, 2>>& arcs
 /// to them. Faces of the band touching neither keep `face_labels`. #F in, #F out.
 /// `cut_factors`: #E factors multiplied into the cut costs (the part cues above, computed by the
 /// caller, who holds the curvature: Colorizer::cut_factors); empty: none. `strokes`: the
-/// constraints `lp` was solved for (their labels are lp's), for RefinementOptions::stroke_guard;
-/// null: no guard.
+/// constraints `lp` was solved for (their labels are lp's), for RefinementOptions::stroke_guard,
+/// keep_corrected_pairs and keep_corrections; null: none of them. `corrections`: per constrained
+/// vertex of `strokes`, 1 where its stroke is a correction (correction_strokes.h), for
+/// keep_corrections; empty: no correction.
 std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, const LabelProbabilities& lp,
                                     const std::vector<int>& face_labels, const RefinementOptions& options,
-                                    const std::vector<double>& cut_factors = {}, const Constraints* strokes = nullptr);
+                                    const std::vector<double>& cut_factors = {}, const Constraints* strokes = nullptr,
+                                    const std::vector<char>& corrections = {});
+
+/// Whether refine_face_labels with these options reads the `corrections` flags (so that a caller
+/// can skip computing them).
+inline bool needs_corrections(const RefinementOptions& options) {
+  return options.enabled && options.keep_corrections != RefinementOptions::Corrections::cut &&
+         !options.corrections_in_order;
+}
 
 }  // namespace polychrome
