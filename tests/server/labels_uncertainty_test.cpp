@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "polychrome/propagation/colorizer.h"
+#include "polychrome/scribbles/scribble_constraints.h"
 #include "polychrome/scribbles/scribbles_format.h"
 #include "server_fixture.h"
 
@@ -95,6 +98,51 @@ TEST(HttpLabels, FaceLabelsAreTheCommandLinesAfterTheCut) {
   const Coloring uncut = Colorizer(m, without_cut).colorize(parse_scribbles(text));
   ASSERT_NE(cut.face_labels, uncut.face_labels) << "the cut changes nothing on this mesh: the test could not tell";
   EXPECT_EQ(served, cut.face_labels);
+}
+
+TEST(HttpLabels, FaceLabelsKeepACorrectionsBordersAsTheCommandLine) {
+  // Red and blue caps around the poles, and a red arc inside blue's half of the sphere, just past
+  // the equator (without it blue:
+  // a correction, correction_strokes.h): the served face labels are the command line's, whose cut
+  // keeps the corrected region's borders (the default) — not those of the cut everywhere.
+  RunningServer srv;
+  ASSERT_TRUE(srv.ready());
+  auto c = srv.client();
+  const Mesh m = server_mesh();
+  const Vec3 a = face_centroid(m, 0).normalized();
+  const Vec3 b = a.unitOrthogonal();
+  json j = {{"format", "polychrome-scribbles"}, {"version", 1}, {"strokes", json::array()}};
+  json red = json::array(), blue = json::array();  // caps around either pole
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const double d = face_centroid(m, f).normalized().dot(a);
+    if (d > 0.9) red.push_back({{"face", f}, {"bary", {0.4, 0.3, 0.3}}});
+    if (d < -0.9) blue.push_back({{"face", f}, {"bary", {0.4, 0.3, 0.3}}});
+  }
+  j["strokes"].push_back({{"color", "#ff0000"}, {"points", red}});
+  j["strokes"].push_back({{"color", "#0000ff"}, {"points", blue}});
+  json points = json::array();  // an arc along a meridian, from just past the equator into blue's half
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Vec3 p = face_centroid(m, f).normalized();
+    if (std::abs(p.dot(b)) < 0.2 && p.dot(a.cross(b)) > 0 && p.dot(a) < -0.02 && p.dot(a) > -0.3)
+      points.push_back({{"face", f}, {"bary", {0.4, 0.3, 0.3}}});
+  }
+  ASSERT_GE(points.size(), size_t(2));
+  j["strokes"].push_back({{"color", "#ff0000"}, {"points", points}});
+  const std::string text = j.dump();
+  ASSERT_EQ(c.Put("/api/scribbles", text, "application/json")->status, 200);
+  const std::vector<int> served = parse_body(c.Get("/api/face-labels"))["face_labels"].get<std::vector<int>>();
+
+  ColorizerOptions kept, cut;
+  cut.refinement.keep_corrections = RefinementOptions::Corrections::cut;
+  Colorizer colorizer(m, kept);
+  const Scribbles scribbles = parse_scribbles(text);
+  const Coloring with = colorizer.colorize(scribbles);
+  const Constraints constraints = scribble_constraints(m, colorizer.topology(), colorizer.locator(), scribbles);
+  const std::vector<char> flags = colorizer.correction_strokes(constraints);
+  ASSERT_EQ(std::count(flags.begin(), flags.end(), 1) > 0, true) << "the added stroke is no correction: the test could not tell";
+  const Coloring without = Colorizer(m, cut).colorize(scribbles);
+  ASSERT_NE(with.face_labels, without.face_labels) << "keeping the borders changes nothing: the test could not tell";
+  EXPECT_EQ(served, with.face_labels);
 }
 
 }  // namespace
