@@ -74,9 +74,13 @@ struct RefinementOptions {
   ///  - region: every stroke of a (propagated) region of L holding a correction keeps the band
   ///    faces it holds (the whole region's borders);
   ///  - cut: off, the cut as before.
-  /// Session 9's rule (corrections_in_order) could not tell a user who draws one part in several
-  /// strokes from one who corrects: the demo camel's body (4 strokes) counted as corrected and the
-  /// cut moved 14 of its faces instead of 179 (README, "Corrections keep their region's borders").
+  /// region by default (session 10): the error robot (extra strokes to reach 0.95) dev 0.95 →
+  /// 0.74, sweep 2.20 → 2.16, the hint robot's dev 1.66 as before, the PSB one-stroke scores
+  /// unchanged (no label drawn twice), the demo camel's cut as with `cut` (179 faces; no stroke of
+  /// it is a correction). Session 9's rule (corrections_in_order) could not tell a user who draws
+  /// one part in several strokes from one who corrects: the camel's body (4 strokes) counted as
+  /// corrected and the cut moved 14 of its faces instead of 179 (README, "Corrections told by
+  /// leave-one-out").
   enum class Corrections { cut, nearest, region };
   Corrections keep_corrections = Corrections::region;
   /// How correction_strokes tells a correction (its share and region condition).
