@@ -50,6 +50,7 @@ struct ColorizeArgs {
   bool bottleneck_leading_two = false;
   double bottleneck_min_region = -1;
   double distance_compensation = -1;
+  std::vector<double> border_choice;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -124,6 +125,7 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.bottleneck_leading_two) opt.bottleneck.leading_two = true;
   if (a.bottleneck_min_region >= 0) opt.bottleneck.min_region = a.bottleneck_min_region;
   if (a.distance_compensation >= 0) opt.distance_compensation.strength = a.distance_compensation;
+  opt.border_choice.compensation = a.border_choice;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -391,6 +393,13 @@ Register reg{{"colorize",
                 sub.add_option("--distance-compensation", a->distance_compensation,
                                "Multiply each label's propagated value by exp(G d / sqrt(area)), d the geodesic "
                                "distance from its strokes, before reading labels and colors (default 0: off)")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--border-choice", a->border_choice,
+                               "Also read the propagated values with these distance compensation strengths "
+                               "(comma-separated) and keep the reading whose region borders cost least in the "
+                               "border cut's crease metric (default: none, off; README, \"Choosing among variants "
+                               "per mesh\")")
+                    ->delimiter(',')
                     ->check(CLI::NonNegativeNumber);
                 a->cut.add_to(sub);
                 sub.add_option("--proxy", a->proxy,

@@ -35,6 +35,7 @@
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/bottleneck_labels.h"
 #include "polychrome/propagation/distance_compensation.h"
+#include "polychrome/propagation/border_cost.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
 #include "polychrome/propagation/valley_gates.h"
@@ -607,27 +608,48 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   s.update_valley_gates(constraints, ids);
   s.last = {};  // the previous probabilities (#V × K doubles) freed before the new ones exist
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
-  if (s.options.distance_compensation.strength > 0)  // the distance bias (distance_compensation.h)
-    compensate_distance(s.mesh, s.topo, constraints.vertices, constraints.labels, s.options.distance_compensation,
-                        s.last);
-  Coloring out = s.coloring(constraints, s.last);
-  // Uncertain vertices' labels read by the maximum spanning forest (bottleneck_labels.h).
-  const PropagationWeights& w = s.weights_for(s.active);
-  if (s.options.bottleneck.band > 0 && w.symmetric && w.edge.size() == s.topo.edges.size()) {
-    std::vector<double> flood = w.edge;
-    if (s.options.bottleneck.without_cotan) {
-      CotanOptions co;
-      co.clamp_negative = true;
-      const std::vector<double> g = cotan_weights(s.mesh, s.topo, co);
-      for (size_t e = 0; e < flood.size(); ++e) flood[e] = g[e] > 1e-12 ? flood[e] / (g[e] * g[e]) : 0.0;
+  // The propagated values read with distance compensation strength g: colors and labels, the
+  // uncertain vertices' labels by the maximum spanning forest (bottleneck_labels.h), the face
+  // labels snapped to the best border in the fuzzy band (label_refinement.h).
+  auto read = [&](LabelProbabilities& lp, double g) {
+    DistanceCompensationOptions dc = s.options.distance_compensation;
+    dc.strength = g;
+    if (g > 0) compensate_distance(s.mesh, s.topo, constraints.vertices, constraints.labels, dc, lp);
+    Coloring out = s.coloring(constraints, lp);
+    const PropagationWeights& w = s.weights_for(s.active);
+    if (s.options.bottleneck.band > 0 && w.symmetric && w.edge.size() == s.topo.edges.size()) {
+      std::vector<double> flood = w.edge;
+      if (s.options.bottleneck.without_cotan) {
+        CotanOptions co;
+        co.clamp_negative = true;
+        const std::vector<double> gc = cotan_weights(s.mesh, s.topo, co);
+        for (size_t e = 0; e < flood.size(); ++e) flood[e] = gc[e] > 1e-12 ? flood[e] / (gc[e] * gc[e]) : 0.0;
+      }
+      out.vertex_labels = bottleneck_vertex_labels(s.mesh, s.topo, flood, lp, s.options.bottleneck);
+      out.face_labels = face_labels_from_vertex_labels(s.mesh, lp, out.vertex_labels);
     }
-    out.vertex_labels = bottleneck_vertex_labels(s.mesh, s.topo, flood, s.last, s.options.bottleneck);
-    out.face_labels = face_labels_from_vertex_labels(s.mesh, s.last, out.vertex_labels);
+    if (s.options.refinement.enabled)
+      out.face_labels =
+          refine_face_labels(s.mesh, s.topo, lp, out.face_labels, s.options.refinement, s.cut_factors, &constraints);
+    return out;
+  };
+  const std::vector<double>& others = s.options.border_choice.compensation;
+  if (others.empty()) {
+    Coloring out = read(s.last, s.options.distance_compensation.strength);
+    out.solve_seconds = seconds_since(t0);
+    out.approximate = s.last.approximate;
+    return out;
   }
-  // Face labels snapped to the best border in the fuzzy band (label_refinement.h).
-  if (s.options.refinement.enabled)
-    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement, s.cut_factors,
-                                         &constraints);
+  // Among readings with other strengths, the one whose borders cost least (border_cost.h).
+  const LabelProbabilities raw = s.last;
+  Coloring out = read(s.last, s.options.distance_compensation.strength);
+  double best = border_crease_cost(s.mesh, s.topo, out.face_labels, s.options.border_choice.crease);
+  for (double g : others) {
+    LabelProbabilities lp = raw;
+    Coloring c = read(lp, g);
+    const double cost = border_crease_cost(s.mesh, s.topo, c.face_labels, s.options.border_choice.crease);
+    if (cost < best) best = cost, out = std::move(c), s.last = std::move(lp);
+  }
   out.solve_seconds = seconds_since(t0);
   out.approximate = s.last.approximate;
   return out;

@@ -98,6 +98,10 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.bottleneck.band >= 0 && o.bottleneck.band <= 1)) bad("bottleneck.band", "must be in [0, 1]");
   if (!(o.distance_compensation.strength >= 0 && std::isfinite(o.distance_compensation.strength)))
     bad("distance_compensation.strength", "must be >= 0 and finite");
+  for (double g : o.border_choice.compensation)
+    if (!(g >= 0 && std::isfinite(g))) bad("border_choice.compensation", "must be >= 0 and finite");
+  if (!(o.border_choice.crease.strength >= 0 && std::isfinite(o.border_choice.crease.strength)))
+    bad("border_choice.crease.strength", "must be >= 0 and finite");
   if (!(r.shape_diameter >= 0 && std::isfinite(r.shape_diameter))) bad("refinement.shape_diameter", "must be >= 0 and finite");
   const ValleyGateOptions& g = o.valley_gates;
   if (!(g.radius > 0 && std::isfinite(g.radius))) bad("valley_gates.radius", "must be positive and finite");

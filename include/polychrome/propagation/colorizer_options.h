@@ -10,6 +10,7 @@
 #include "polychrome/field/feature_line_field.h"
 #include "polychrome/field/valleys.h"
 #include "polychrome/progress.h"
+#include "polychrome/propagation/border_cost.h"
 #include "polychrome/propagation/bottleneck_labels.h"
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/distance_compensation.h"
@@ -55,6 +56,10 @@ struct ColorizerOptions {
   /// The propagated values multiplied by a growing function of each label's geodesic distance
   /// from its strokes, before labels and colors are read (distance_compensation.h); off (0).
   DistanceCompensationOptions distance_compensation;
+  /// The same propagated values also read with other distance compensation strengths; the reading
+  /// whose face labels' borders cost least in the cut's crease metric is kept (border_cost.h);
+  /// off (empty).
+  BorderChoiceOptions border_choice;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;
   /// Full: valleys keep their penalties only where a first solve without penalties puts a
@@ -84,7 +89,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, shape_diameter, minima, bottleneck, distance_compensation, refinement (its part cues too), valley_gates, solver, prefactor,
+/// penalty_power, concavity, shape_diameter, minima, bottleneck, distance_compensation, border_choice, refinement (its part cues too), valley_gates, solver, prefactor,
 /// lean_above_vertices, geometric_ordering_vertices, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
