@@ -331,3 +331,27 @@ TEST(Cli, BottleneckBandRunsAndRejectsOutOfRange) {
   std::error_code ec;
   fs::remove_all(dir, ec);
 }
+
+// `--border-choice G[,G...]` reaches BorderChoiceOptions (propagation/border_cost): on the demo
+// camel the plain reading's borders are cheaper than those of distance compensation 1, so
+// `--distance-compensation 1 --border-choice 0` gives the plain labels, unlike
+// `--distance-compensation 1` alone; a negative strength is bad usage (exit 2).
+TEST(Cli, BorderChoiceKeepsTheCheaperReading) {
+  const std::string dir = test::temp_dir();
+  const std::string base = test::binary() + " colorize -q --no-cache -o " + q(dir + "/o.ply");
+  std::string log;
+  ASSERT_EQ(test::run(base + " --face-labels " + q(dir + "/plain.seg"), &log), 0) << log;
+  ASSERT_EQ(test::run(base + " --distance-compensation 1 --face-labels " + q(dir + "/g1.seg"), &log), 0) << log;
+  ASSERT_EQ(test::run(base + " --distance-compensation 1 --border-choice 0.5,0 --face-labels " + q(dir + "/chosen.seg"),
+                      &log),
+            0)
+      << log;
+  const std::vector<int> plain = test::read_ints(dir + "/plain.seg"), g1 = test::read_ints(dir + "/g1.seg"),
+                         chosen = test::read_ints(dir + "/chosen.seg");
+  ASSERT_EQ(g1.size(), plain.size());
+  EXPECT_NE(g1, plain);
+  EXPECT_EQ(chosen, plain);
+  EXPECT_EQ(test::run(base + " --border-choice -1", &log), 2);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
