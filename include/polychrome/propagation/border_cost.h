@@ -20,8 +20,8 @@ struct BorderChoiceOptions {
   /// the bottleneck flood and the cut, when on) are scored by border_crease_cost, and the
   /// cheapest reading is kept (its probabilities, colors and labels; ties: the configured one).
   /// Empty: off (the default). Each entry ≥ 0 and finite. Measured (PSB, one stroke per
-  /// segment): {1}: dev 0.9470 → 0.9481, sweep 0.9231 → 0.9242 (README, "Choosing among
-  /// variants per mesh").
+  /// segment): {1}: dev 0.9470 → 0.9481, sweep 0.9231 → 0.9242; {1, 2}: 0.9488 / 0.9244; but
+  /// {1.5}: 0.9464 / 0.9230, {0.5}: 0.9480 / 0.9231 (README, "Choosing among variants per mesh").
   std::vector<double> compensation;
   /// The crease metric (the cut's: concave η 1, convex 0.2, strength 3).
   ConcavityOptions crease = [] {
