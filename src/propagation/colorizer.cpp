@@ -35,6 +35,7 @@
 #include "polychrome/propagation/concavity_weights.h"
 #include "polychrome/propagation/bottleneck_labels.h"
 #include "polychrome/propagation/distance_compensation.h"
+#include "polychrome/propagation/border_cost.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
 #include "polychrome/propagation/valley_gates.h"
@@ -589,6 +590,36 @@ void Colorizer::set_feature_triangles(const std::vector<int>& triangles) {
   if (s.active == Method::Full && s.propagator) s.propagator->set_weights(s.full_weights);
 }
 
+namespace {
+
+/// correction_strokes.h's flags for `constraints`, the session's last solve read as `lp` (with
+/// distance compensation strength g): each candidate's solve without it is an update of the
+/// session's factorization (LabelPropagator::solve_update), read with the same g. A template only
+/// so that it can take the session's private state.
+template <class Session>
+std::vector<char> leave_one_out_corrections(Session& s, const Constraints& constraints, const LabelProbabilities& lp,
+                                            double g, const CorrectionOptions& options) {
+  if (!s.propagator || lp.num_labels != constraints.num_labels() || lp.colored.size() != size_t(s.mesh.num_vertices()))
+    throw InputError(kWhere, "correction strokes", "the constraints are not those of the last solve");
+  std::vector<int> ids(constraints.num_labels());
+  for (int k = 0; k < constraints.num_labels(); ++k) {
+    const auto it = s.label_ids.find(constraints.label_colors[k]);
+    if (it == s.label_ids.end()) throw InputError(kWhere, "correction strokes", "a label the last solve did not have");
+    ids[k] = it->second;
+  }
+  DistanceCompensationOptions dc = s.options.distance_compensation;
+  dc.strength = g;
+  const SolveWithout without = [&](const std::vector<int>& vertices, const std::vector<int>& labels,
+                                   LabelProbabilities* out) {
+    if (!s.propagator->solve_update(vertices, labels, ids, out)) return false;
+    if (g > 0) compensate_distance(s.mesh, s.topo, vertices, labels, dc, *out);  // as the reading
+    return true;
+  };
+  return correction_strokes(s.topo, constraints, lp, without, options);
+}
+
+}  // namespace
+
 Coloring Colorizer::solve(const Constraints& constraints) {
   Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
@@ -607,30 +638,53 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   s.update_valley_gates(constraints, ids);
   s.last = {};  // the previous probabilities (#V × K doubles) freed before the new ones exist
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
-  if (s.options.distance_compensation.strength > 0)  // the distance bias (distance_compensation.h)
-    compensate_distance(s.mesh, s.topo, constraints.vertices, constraints.labels, s.options.distance_compensation,
-                        s.last);
-  Coloring out = s.coloring(constraints, s.last);
-  // Uncertain vertices' labels read by the maximum spanning forest (bottleneck_labels.h).
-  const PropagationWeights& w = s.weights_for(s.active);
-  if (s.options.bottleneck.band > 0 && w.symmetric && w.edge.size() == s.topo.edges.size()) {
-    std::vector<double> flood = w.edge;
-    if (s.options.bottleneck.without_cotan) {
-      CotanOptions co;
-      co.clamp_negative = true;
-      const std::vector<double> g = cotan_weights(s.mesh, s.topo, co);
-      for (size_t e = 0; e < flood.size(); ++e) flood[e] = g[e] > 1e-12 ? flood[e] / (g[e] * g[e]) : 0.0;
+  // The propagated values read with distance compensation strength g: colors and labels, the
+  // uncertain vertices' labels by the maximum spanning forest (bottleneck_labels.h), the face
+  // labels snapped to the best border in the fuzzy band (label_refinement.h).
+  auto read = [&](LabelProbabilities& lp, double g) {
+    DistanceCompensationOptions dc = s.options.distance_compensation;
+    dc.strength = g;
+    if (g > 0) compensate_distance(s.mesh, s.topo, constraints.vertices, constraints.labels, dc, lp);
+    Coloring out = s.coloring(constraints, lp);
+    const PropagationWeights& w = s.weights_for(s.active);
+    if (s.options.bottleneck.band > 0 && w.symmetric && w.edge.size() == s.topo.edges.size()) {
+      std::vector<double> flood = w.edge;
+      if (s.options.bottleneck.without_cotan) {
+        CotanOptions co;
+        co.clamp_negative = true;
+        const std::vector<double> gc = cotan_weights(s.mesh, s.topo, co);
+        for (size_t e = 0; e < flood.size(); ++e) flood[e] = gc[e] > 1e-12 ? flood[e] / (gc[e] * gc[e]) : 0.0;
+      }
+      out.vertex_labels = bottleneck_vertex_labels(s.mesh, s.topo, flood, lp, s.options.bottleneck);
+      out.face_labels = face_labels_from_vertex_labels(s.mesh, lp, out.vertex_labels);
     }
-    out.vertex_labels = bottleneck_vertex_labels(s.mesh, s.topo, flood, s.last, s.options.bottleneck);
-    out.face_labels = face_labels_from_vertex_labels(s.mesh, s.last, out.vertex_labels);
+    if (s.options.refinement.enabled) {
+      // Which strokes are corrections (correction_strokes.h), read as this reading reads: with g.
+      const std::vector<char> corrections =
+          needs_corrections(s.options.refinement)
+              ? leave_one_out_corrections(s, constraints, lp, g, s.options.refinement.correction)
+              : std::vector<char>{};
+      out.face_labels = refine_face_labels(s.mesh, s.topo, lp, out.face_labels, s.options.refinement, s.cut_factors,
+                                           &constraints, corrections);
+    }
+    return out;
+  };
+  const std::vector<double>& others = s.options.border_choice.compensation;
+  if (others.empty()) {
+    Coloring out = read(s.last, s.options.distance_compensation.strength);
+    out.solve_seconds = seconds_since(t0);
+    out.approximate = s.last.approximate;
+    return out;
   }
-  // Face labels snapped to the best border in the fuzzy band (label_refinement.h).
-  if (s.options.refinement.enabled) {
-    const std::vector<char> corrections = needs_corrections(s.options.refinement)
-                                              ? correction_strokes(constraints, s.options.refinement.correction)
-                                              : std::vector<char>{};
-    out.face_labels = refine_face_labels(s.mesh, s.topo, s.last, out.face_labels, s.options.refinement, s.cut_factors,
-                                         &constraints, corrections);
+  // Among readings with other strengths, the one whose borders cost least (border_cost.h).
+  const LabelProbabilities raw = s.last;
+  Coloring out = read(s.last, s.options.distance_compensation.strength);
+  double best = border_crease_cost(s.mesh, s.topo, out.face_labels, s.options.border_choice.crease);
+  for (double g : others) {
+    LabelProbabilities lp = raw;
+    Coloring c = read(lp, g);
+    const double cost = border_crease_cost(s.mesh, s.topo, c.face_labels, s.options.border_choice.crease);
+    if (cost < best) best = cost, out = std::move(c), s.last = std::move(lp);
   }
   out.solve_seconds = seconds_since(t0);
   out.approximate = s.last.approximate;
@@ -639,23 +693,7 @@ Coloring Colorizer::solve(const Constraints& constraints) {
 
 std::vector<char> Colorizer::correction_strokes(const Constraints& constraints, const CorrectionOptions& options) {
   Impl& s = *impl_;
-  if (!s.propagator || s.last.num_labels != constraints.num_labels() ||
-      s.last.colored.size() != size_t(s.mesh.num_vertices()))
-    throw InputError(kWhere, "correction strokes", "the constraints are not those of the last solve");
-  std::vector<int> ids(constraints.num_labels());
-  for (int k = 0; k < constraints.num_labels(); ++k) {
-    const auto it = s.label_ids.find(constraints.label_colors[k]);
-    if (it == s.label_ids.end()) throw InputError(kWhere, "correction strokes", "a label the last solve did not have");
-    ids[k] = it->second;
-  }
-  const SolveWithout without = [&](const std::vector<int>& vertices, const std::vector<int>& labels,
-                                   LabelProbabilities* out) {
-    if (!s.propagator->solve_update(vertices, labels, ids, out)) return false;
-    if (s.options.distance_compensation.strength > 0)  // as solve() reads its probabilities
-      compensate_distance(s.mesh, s.topo, vertices, labels, s.options.distance_compensation, *out);
-    return true;
-  };
-  return polychrome::correction_strokes(s.topo, constraints, s.last, without, options);
+  return leave_one_out_corrections(s, constraints, s.last, s.options.distance_compensation.strength, options);
 }
 
 double Colorizer::rebase() {
