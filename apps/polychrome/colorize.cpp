@@ -50,6 +50,12 @@ struct ColorizeArgs {
   bool bottleneck_leading_two = false;
   double bottleneck_min_region = -1;
   double distance_compensation = -1;
+  double prior = -1;
+  double prior_bandwidth = -1;
+  double prior_sdf = -1;
+  double prior_curvature = -1;
+  double prior_confident = -1;
+  bool prior_normalize = false;
   int shape_diameter_samples = 0;
   std::string cache_dir;
   std::string weights = "global";
@@ -124,6 +130,12 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.bottleneck_leading_two) opt.bottleneck.leading_two = true;
   if (a.bottleneck_min_region >= 0) opt.bottleneck.min_region = a.bottleneck_min_region;
   if (a.distance_compensation >= 0) opt.distance_compensation.strength = a.distance_compensation;
+  if (a.prior >= 0) opt.prior.strength = a.prior;
+  if (a.prior_bandwidth > 0) opt.prior.bandwidth = a.prior_bandwidth;
+  if (a.prior_sdf >= 0) opt.prior.sdf_weight = a.prior_sdf;
+  if (a.prior_curvature >= 0) opt.prior.curvature_weight = a.prior_curvature;
+  if (a.prior_confident >= 0) opt.prior.confident = a.prior_confident;
+  if (a.prior_normalize) opt.prior.normalize = true;
   if (a.shape_diameter_samples > 0) opt.shape_diameter.max_samples = a.shape_diameter_samples;
   opt.progress = stderr_progress(common().quiet);
   auto t0 = clock::now();
@@ -392,6 +404,28 @@ Register reg{{"colorize",
                                "Multiply each label's propagated value by exp(G d / sqrt(area)), d the geodesic "
                                "distance from its strokes, before reading labels and colors (default 0: off)")
                     ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior", a->prior,
+                               "The random walker with prior models (Grady 2005): each vertex also pulled, with this "
+                               "strength times the mean vertex degree, towards the labels whose strokes' shape "
+                               "diameter (and curvature) it shares (default 0: off; README, \"Quality, measured\")")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior-bandwidth", a->prior_bandwidth,
+                               "With --prior: the labels' kernel width, in standard deviations of each feature "
+                               "(default 0.25)")
+                    ->check(CLI::PositiveNumber);
+                sub.add_option("--prior-sdf", a->prior_sdf,
+                               "With --prior: the weight of log shape diameter among the features (default 1)")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior-curvature", a->prior_curvature,
+                               "With --prior: the weight of mean curvature x shape diameter among the features "
+                               "(default 0)")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior-confident", a->prior_confident,
+                               "With --prior: vertices whose leading harmonic value is at least this are samples of "
+                               "their label's model too (default 0: the strokes only)")
+                    ->check(CLI::Range(0.0, 1.0));
+                sub.add_flag("--prior-normalize", a->prior_normalize,
+                             "With --prior: each vertex's likelihoods divided by their largest");
                 a->cut.add_to(sub);
                 sub.add_option("--proxy", a->proxy,
                                "The multiresolution path (README, \"The proxy path\"): 'auto' (default) takes it when "

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstring>
 #include <istream>
+#include <limits>
 #include <map>
 #include <ostream>
 #include <string>
@@ -37,6 +38,7 @@
 #include "polychrome/propagation/distance_compensation.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
+#include "polychrome/propagation/prior_propagation.h"
 #include "polychrome/propagation/valley_gates.h"
 #include "../numerics/geometric_dissection.h"
 
@@ -89,6 +91,65 @@ struct Colorizer::Impl {
   std::unique_ptr<LabelPropagator> first_propagator;
   std::vector<char> kept_components;
   std::vector<double> gate;  // empty: every penalty as Eq. 8
+
+  /// The random walker with prior models (prior_propagation.h) for the constraints, given their
+  /// harmonic values (the confident samples' source).
+  LabelProbabilities solve_with_prior(const Constraints& c, const LabelProbabilities& harmonic) {
+    const PriorOptions& o = options.prior;
+    const size_t nv = mesh.num_vertices();
+    const int K = c.num_labels();
+    const PropagationWeights& w = propagator->weights();
+    if (!w.symmetric || w.edge.size() != topo.edges.size())
+      throw InputError(kWhere, "options.prior", "needs symmetric (global) weights");
+    std::vector<std::vector<double>> features;
+    std::vector<double> bandwidths;
+    if (o.sdf_weight > 0 || o.curvature_weight > 0) {
+      const ShapeDiameterOptions& sd = options.shape_diameter;
+      std::vector<double> own;
+      const std::vector<double>* sdf = &cast_sdf;
+      if (sd.given && sd.given->size() == nv) sdf = sd.given.get();
+      else if (cast_sdf.size() != nv) {
+        own = polychrome::shape_diameter(mesh, topo, vertex_normals(mesh, topo), sd);
+        sdf = &own;
+      }
+      double floor = std::numeric_limits<double>::infinity();  // the smallest positive SDF stands in for 0
+      for (double x : *sdf)
+        if (x > 0) floor = std::min(floor, x);
+      if (!std::isfinite(floor)) floor = 1;
+      if (o.sdf_weight > 0) {
+        std::vector<double> f(nv);
+        for (size_t v = 0; v < nv; ++v) f[v] = std::log(std::max((*sdf)[v], floor));
+        features.push_back(std::move(f)), bandwidths.push_back(o.bandwidth / std::sqrt(o.sdf_weight));
+      }
+      if (o.curvature_weight > 0 && H.size() == nv) {
+        std::vector<double> f(nv);
+        for (size_t v = 0; v < nv; ++v) f[v] = std::clamp(H[v] * std::max((*sdf)[v], floor), -4.0, 4.0);
+        features.push_back(std::move(f)), bandwidths.push_back(o.bandwidth / std::sqrt(o.curvature_weight));
+      }
+    }
+    std::vector<std::vector<int>> samples(K);
+    for (size_t q = 0; q < c.vertices.size(); ++q) samples[c.labels[q]].push_back(c.vertices[q]);
+    if (o.confident > 0 && o.confident <= 1 && harmonic.p.size() == nv * size_t(K)) {
+      std::vector<char> stroke(nv, 0);
+      for (int v : c.vertices) stroke[v] = 1;
+      for (size_t v = 0; v < nv; ++v)
+        for (int k = 0; k < K; ++k)
+          if (!stroke[v] && harmonic.p[v * K + k] >= o.confident) samples[k].push_back(static_cast<int>(v));
+    }
+    std::vector<double> lambda = label_likelihoods(features, samples, bandwidths);
+    if (o.normalize)
+      for (size_t v = 0; v < nv; ++v) {
+        double mx = 0;
+        for (int k = 0; k < K; ++k) mx = std::max(mx, lambda[v * K + k]);
+        if (mx > 0)
+          for (int k = 0; k < K; ++k) lambda[v * K + k] /= mx;
+      }
+    const auto t0 = std::chrono::steady_clock::now();
+    LabelProbabilities r = propagate_with_priors(topo, static_cast<int>(nv), w.edge, c.vertices, c.labels, K, lambda,
+                                                 o.strength, propagator->ordering());
+    r.factor_seconds = seconds_since(t0);
+    return r;
+  }
 
   void progress(const char* stage, double f) const {
     if (options.progress) options.progress(stage, f);
@@ -607,6 +668,10 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   s.update_valley_gates(constraints, ids);
   s.last = {};  // the previous probabilities (#V × K doubles) freed before the new ones exist
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
+  if (s.options.prior.strength > 0) {  // the random walker with prior models (prior_propagation.h)
+    LabelProbabilities prior = s.solve_with_prior(constraints, s.last);
+    s.last = std::move(prior);
+  }
   if (s.options.distance_compensation.strength > 0)  // the distance bias (distance_compensation.h)
     compensate_distance(s.mesh, s.topo, constraints.vertices, constraints.labels, s.options.distance_compensation,
                         s.last);

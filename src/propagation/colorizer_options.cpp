@@ -98,6 +98,13 @@ void check_options(const ColorizerOptions& o) {
   if (!(o.bottleneck.band >= 0 && o.bottleneck.band <= 1)) bad("bottleneck.band", "must be in [0, 1]");
   if (!(o.distance_compensation.strength >= 0 && std::isfinite(o.distance_compensation.strength)))
     bad("distance_compensation.strength", "must be >= 0 and finite");
+  const PriorOptions& pr = o.prior;
+  if (!(pr.strength >= 0 && std::isfinite(pr.strength))) bad("prior.strength", "must be >= 0 and finite");
+  if (!(pr.bandwidth > 0 && std::isfinite(pr.bandwidth))) bad("prior.bandwidth", "must be positive and finite");
+  if (!(pr.sdf_weight >= 0 && std::isfinite(pr.sdf_weight))) bad("prior.sdf_weight", "must be >= 0 and finite");
+  if (!(pr.curvature_weight >= 0 && std::isfinite(pr.curvature_weight)))
+    bad("prior.curvature_weight", "must be >= 0 and finite");
+  if (!(pr.confident >= 0 && std::isfinite(pr.confident))) bad("prior.confident", "must be >= 0 and finite");
   if (!(r.shape_diameter >= 0 && std::isfinite(r.shape_diameter))) bad("refinement.shape_diameter", "must be >= 0 and finite");
   const ValleyGateOptions& g = o.valley_gates;
   if (!(g.radius > 0 && std::isfinite(g.radius))) bad("valley_gates.radius", "must be positive and finite");

@@ -16,6 +16,7 @@
 #include "polychrome/propagation/label_propagation.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
+#include "polychrome/propagation/prior_propagation.h"
 #include "polychrome/propagation/valley_gates.h"
 #include "polychrome/propagation/weights.h"
 
@@ -55,6 +56,10 @@ struct ColorizerOptions {
   /// The propagated values multiplied by a growing function of each label's geodesic distance
   /// from its strokes, before labels and colors are read (distance_compensation.h); off (0).
   DistanceCompensationOptions distance_compensation;
+  /// The random walker with prior models (Grady 2005; prior_propagation.h): each vertex also
+  /// pulled towards the labels whose strokes' features (shape diameter, curvature) it shares;
+  /// off (strength 0). A new factorization per solve (the strokes shape the matrix).
+  PriorOptions prior;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;
   /// Full: valleys keep their penalties only where a first solve without penalties puts a
@@ -84,7 +89,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, shape_diameter, minima, bottleneck, distance_compensation, refinement (its part cues too), valley_gates, solver, prefactor,
+/// penalty_power, concavity, shape_diameter, minima, bottleneck, distance_compensation, prior, refinement (its part cues too), valley_gates, solver, prefactor,
 /// lean_above_vertices, geometric_ordering_vertices, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
