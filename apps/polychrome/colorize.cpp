@@ -52,6 +52,8 @@ struct ColorizeArgs {
   double distance_compensation = -1;
   double prior = -1;
   double prior_bandwidth = -1;
+  double prior_reach = -1;
+  double prior_gate = -1;
   double prior_sdf = -1;
   double prior_curvature = -1;
   double prior_confident = -1;
@@ -131,6 +133,8 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.bottleneck_min_region >= 0) opt.bottleneck.min_region = a.bottleneck_min_region;
   if (a.distance_compensation >= 0) opt.distance_compensation.strength = a.distance_compensation;
   if (a.prior >= 0) opt.prior.strength = a.prior;
+  if (a.prior_reach >= 0) opt.prior.reach = a.prior_reach;
+  if (a.prior_gate >= 0) opt.prior.gate = a.prior_gate;
   if (a.prior_bandwidth > 0) opt.prior.bandwidth = a.prior_bandwidth;
   if (a.prior_sdf >= 0) opt.prior.sdf_weight = a.prior_sdf;
   if (a.prior_curvature >= 0) opt.prior.curvature_weight = a.prior_curvature;
@@ -407,7 +411,15 @@ Register reg{{"colorize",
                 sub.add_option("--prior", a->prior,
                                "The random walker with prior models (Grady 2005): each vertex also pulled, with this "
                                "strength times the mean vertex degree, towards the labels whose strokes' shape "
-                               "diameter (and curvature) it shares (default 0: off; README, \"Quality, measured\")")
+                               "diameter and curvature it shares; 0.0015 measured best (default 0: off; README, \"Quality, measured\")")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior-reach", a->prior_reach,
+                               "The prior with its strength set by its reach instead: screening length R x sqrt(#V) "
+                               "edges, about that fraction of the mesh's extent (default 0: --prior's strength)")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior-gate", a->prior_gate,
+                               "With --prior: each vertex's pull times min(1, 2 (1 - its leading harmonic value))^E "
+                               "(default 1; 0: every vertex pulled alike)")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--prior-bandwidth", a->prior_bandwidth,
                                "With --prior: the labels' kernel width, in standard deviations of each feature "
@@ -418,11 +430,11 @@ Register reg{{"colorize",
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--prior-curvature", a->prior_curvature,
                                "With --prior: the weight of mean curvature x shape diameter among the features "
-                               "(default 0)")
+                               "(default 1)")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--prior-confident", a->prior_confident,
                                "With --prior: vertices whose leading harmonic value is at least this are samples of "
-                               "their label's model too (default 0: the strokes only)")
+                               "their label's model too (default 0.9; 0: the strokes only)")
                     ->check(CLI::Range(0.0, 1.0));
                 sub.add_flag("--prior-normalize", a->prior_normalize,
                              "With --prior: each vertex's likelihoods divided by their largest");

@@ -144,9 +144,17 @@ struct Colorizer::Impl {
         if (mx > 0)
           for (int k = 0; k < K; ++k) lambda[v * K + k] /= mx;
       }
+    if (o.gate > 0 && harmonic.p.size() == nv * size_t(K))
+      for (size_t v = 0; v < nv; ++v) {
+        double lead = 0;
+        for (int k = 0; k < K; ++k) lead = std::max(lead, harmonic.p[v * K + k]);
+        const double g = std::pow(std::clamp(2 * (1 - lead), 0.0, 1.0), o.gate);
+        for (int k = 0; k < K; ++k) lambda[v * K + k] *= g;
+      }
     const auto t0 = std::chrono::steady_clock::now();
     LabelProbabilities r = propagate_with_priors(topo, static_cast<int>(nv), w.edge, c.vertices, c.labels, K, lambda,
-                                                 o.strength, propagator->ordering());
+                                                 o.reach > 0 ? 1.0 / (o.reach * o.reach * double(nv)) : o.strength,
+                                                 propagator->ordering());
     r.factor_seconds = seconds_since(t0);
     return r;
   }
@@ -668,7 +676,7 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   s.update_valley_gates(constraints, ids);
   s.last = {};  // the previous probabilities (#V × K doubles) freed before the new ones exist
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
-  if (s.options.prior.strength > 0) {  // the random walker with prior models (prior_propagation.h)
+  if (s.options.prior.strength > 0 || s.options.prior.reach > 0) {  // the random walker with prior models (prior_propagation.h)
     LabelProbabilities prior = s.solve_with_prior(constraints, s.last);
     s.last = std::move(prior);
   }

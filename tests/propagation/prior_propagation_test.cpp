@@ -127,6 +127,9 @@ TEST(PriorPropagation, TheColorizerOptionWinsTheBlock) {
   Colorizer without(s.mesh, o);
   EXPECT_EQ(block_as_a(without.solve(k)), 0);
   o.prior.strength = 0.1;
+  // Not gated: the block's harmonic values are exact indicators (B's stroke absorbs every walk),
+  // which the default gate (a vertex the harmonic values are sure of pulled less) would leave alone.
+  o.prior.gate = 0;
   Colorizer with(s.mesh, o);
   const Coloring out = with.solve(k);
   EXPECT_EQ(block_as_a(out), 36);  // columns 31-39, 4 vertices each

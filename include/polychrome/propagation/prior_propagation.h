@@ -25,8 +25,14 @@ namespace polychrome {
 
 struct PriorOptions {
   /// γ in units of the mean vertex degree Σ_j w_ij of the weights (the prior's pull beside the
-  /// edges'); 0: off. ≥ 0.
+  /// edges'); 0: off. ≥ 0. PSB with the other defaults here: 0.0015 dev 0.9470 → 0.9517, sweep
+  /// 0.9231 → 0.9266 (README, "Quality, measured"); off by default (a factorization per solve,
+  /// not in the server's incremental session).
   double strength = 0.0;
+  /// Instead of strength (when > 0): γ = mean degree / (reach² #V), the prior's screening length
+  /// (sqrt(mean degree / γ) edges) reach × sqrt(#V) edges, about that fraction of the mesh's
+  /// extent whatever its resolution (Colorizer only).
+  double reach = 0.0;
   /// The kernel's width, in standard deviations of each feature over the mesh. > 0.
   double bandwidth = 0.25;
   /// Weight of log shape diameter (shape_diameter.h) among the features (0: not used): its
@@ -34,13 +40,16 @@ struct PriorOptions {
   double sdf_weight = 1.0;
   /// Weight of the mean curvature times the shape diameter (dimensionless: a cylinder's is 1/2
   /// up to the SDF's cone) among the features (0: not used), as sdf_weight.
-  double curvature_weight = 0.0;
+  double curvature_weight = 1.0;
   /// Besides the strokes' vertices, the vertices whose leading harmonic value (the solve without
   /// the prior) is at least this are samples of their label's model; 0 (or > 1): strokes only.
-  double confident = 0.0;
+  double confident = 0.9;
   /// λ_q(v) divided by max_q λ_q(v) (every vertex pulled as hard, by how its labels compare),
   /// instead of the kernel densities themselves (a vertex unlike every stroke pulled little).
   bool normalize = false;
+  /// > 0: each vertex's likelihoods multiplied by min(1, 2 (1 − its leading harmonic value))^gate:
+  /// the vertices the harmonic values are sure of pulled less (0: every vertex as its likelihoods say).
+  double gate = 1.0;
 };
 
 /// Kernel densities of the features at each label's samples: λ_q(v) = mean over label q's
