@@ -331,3 +331,32 @@ TEST(Cli, BottleneckBandRunsAndRejectsOutOfRange) {
   std::error_code ec;
   fs::remove_all(dir, ec);
 }
+
+TEST(Cli, PriorFlagsReachTheSolveAndRejectOutOfRange) {
+  // On the flat plate no feature tells the labels apart (no ray hits: the shape diameter is
+  // constant, the curvature 0), so the prior pulls every vertex towards both labels alike: the
+  // colors move towards the mix (the file changes), the labels stay but for the tie at the middle.
+  const std::string dir = test::temp_dir(), mesh = dir + "/plate.off", scribbles = dir + "/s.json";
+  write_mesh(mesh, test::height_field(20, 4, 10.0, 2.0, [](double, double) { return 0.0; }));
+  test::write_text(scribbles, R"({"format":"polychrome-scribbles","version":1,"strokes":[
+      {"color":"#ff0000","points":[{"position":[1,0.2,0]},{"position":[1,1.8,0]}]},
+      {"color":"#0000ff","points":[{"position":[9,0.2,0]},{"position":[9,1.8,0]}]}]})");
+  const std::string base = test::binary() + " colorize -q --no-cache " + q(mesh) + " -s " + q(scribbles) +
+                           " --vertex-labels " + q(dir + "/v.seg");
+  std::string log;
+  ASSERT_EQ(test::run(base + " -o " + q(dir + "/without.ply"), &log), 0) << log;
+  const std::vector<int> without = test::read_ints(dir + "/v.seg");
+  ASSERT_EQ(test::run(base + " -o " + q(dir + "/with.ply") + " --prior 0.1 --prior-gate 0 --prior-confident 0", &log), 0)
+      << log;
+  const std::vector<int> with = test::read_ints(dir + "/v.seg");
+  ASSERT_EQ(with.size(), without.size());
+  for (size_t v = 0; v < with.size(); ++v)  // the border at x = 5 (column 10) is a tie
+    if (v % 21 != 10) {
+      EXPECT_EQ(with[v], without[v]) << "vertex " << v;
+    }
+  EXPECT_NE(test::read_text(dir + "/with.ply"), test::read_text(dir + "/without.ply"));
+  EXPECT_EQ(test::run(base + " -o " + q(dir + "/bad.ply") + " --prior 0.1 --prior-confident 1.5", &log), 2);
+  EXPECT_EQ(test::run(base + " -o " + q(dir + "/bad.ply") + " --prior -1", &log), 2);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
