@@ -54,6 +54,7 @@ struct ColorizeArgs {
   double prior_bandwidth = -1;
   double prior_reach = -1;
   double prior_gate = -1;
+  int prior_leading = -1;
   double prior_sdf = -1;
   double prior_curvature = -1;
   double prior_confident = -1;
@@ -135,6 +136,7 @@ int run_colorize(const ColorizeArgs& a) {
   if (a.prior >= 0) opt.prior.strength = a.prior;
   if (a.prior_reach >= 0) opt.prior.reach = a.prior_reach;
   if (a.prior_gate >= 0) opt.prior.gate = a.prior_gate;
+  if (a.prior_leading >= 0) opt.prior.leading = a.prior_leading;
   if (a.prior_bandwidth > 0) opt.prior.bandwidth = a.prior_bandwidth;
   if (a.prior_sdf >= 0) opt.prior.sdf_weight = a.prior_sdf;
   if (a.prior_curvature >= 0) opt.prior.curvature_weight = a.prior_curvature;
@@ -411,7 +413,7 @@ Register reg{{"colorize",
                 sub.add_option("--prior", a->prior,
                                "The random walker with prior models (Grady 2005): each vertex also pulled, with this "
                                "strength times the mean vertex degree, towards the labels whose strokes' shape "
-                               "diameter and curvature it shares; 0.0015 measured best (default 0: off; README, \"Quality, measured\")")
+                               "diameter and curvature it shares; 0.003 measured best (default 0: off; README, \"Quality, measured\")")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--prior-reach", a->prior_reach,
                                "The prior with its strength set by its reach instead: screening length R x sqrt(#V) "
@@ -420,6 +422,10 @@ Register reg{{"colorize",
                 sub.add_option("--prior-gate", a->prior_gate,
                                "With --prior: each vertex's pull times min(1, 2 (1 - its leading harmonic value))^E "
                                "(default 1; 0: every vertex pulled alike)")
+                    ->check(CLI::NonNegativeNumber);
+                sub.add_option("--prior-leading", a->prior_leading,
+                               "With --prior: each vertex pulled only towards its N leading harmonic labels "
+                               "(default 3; 0: towards every label)")
                     ->check(CLI::NonNegativeNumber);
                 sub.add_option("--prior-bandwidth", a->prior_bandwidth,
                                "With --prior: the labels' kernel width, in standard deviations of each feature "

@@ -151,6 +151,16 @@ struct Colorizer::Impl {
         const double g = std::pow(std::clamp(2 * (1 - lead), 0.0, 1.0), o.gate);
         for (int k = 0; k < K; ++k) lambda[v * K + k] *= g;
       }
+    if (o.leading > 0 && o.leading < K && harmonic.p.size() == nv * size_t(K)) {
+      std::vector<int> order(K);
+      for (size_t v = 0; v < nv; ++v) {
+        for (int k = 0; k < K; ++k) order[k] = k;
+        const double* row = &harmonic.p[v * K];
+        std::partial_sort(order.begin(), order.begin() + o.leading, order.end(),
+                          [&](int a, int b) { return row[a] > row[b]; });
+        for (int i = o.leading; i < K; ++i) lambda[v * K + order[i]] = 0;
+      }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     LabelProbabilities r = propagate_with_priors(topo, static_cast<int>(nv), w.edge, c.vertices, c.labels, K, lambda,
                                                  o.reach > 0 ? 1.0 / (o.reach * o.reach * double(nv)) : o.strength,

@@ -101,6 +101,7 @@ void check_options(const ColorizerOptions& o) {
   const PriorOptions& pr = o.prior;
   if (!(pr.strength >= 0 && std::isfinite(pr.strength))) bad("prior.strength", "must be >= 0 and finite");
   if (!(pr.gate >= 0 && std::isfinite(pr.gate))) bad("prior.gate", "must be >= 0 and finite");
+  if (pr.leading < 0) bad("prior.leading", "must be >= 0");
   if (!(pr.reach >= 0 && std::isfinite(pr.reach))) bad("prior.reach", "must be >= 0 and finite");
   if (!(pr.bandwidth > 0 && std::isfinite(pr.bandwidth))) bad("prior.bandwidth", "must be positive and finite");
   if (!(pr.sdf_weight >= 0 && std::isfinite(pr.sdf_weight))) bad("prior.sdf_weight", "must be >= 0 and finite");

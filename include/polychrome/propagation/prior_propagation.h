@@ -25,9 +25,9 @@ namespace polychrome {
 
 struct PriorOptions {
   /// γ in units of the mean vertex degree Σ_j w_ij of the weights (the prior's pull beside the
-  /// edges'); 0: off. ≥ 0. PSB with the other defaults here: 0.0015 dev 0.9470 → 0.9517, sweep
-  /// 0.9231 → 0.9266 (README, "Quality, measured"); off by default (a factorization per solve,
-  /// not in the server's incremental session).
+  /// edges'); 0: off. ≥ 0. PSB with the other defaults here: 0.003 dev 0.9470 → 0.9553, sweep
+  /// 0.9231 → 0.9315 (0.0015-0.005: dev 0.9540-0.9559, sweep 0.9294-0.9315; README, "Quality,
+  /// measured"); off by default (a factorization per solve, not in the server's incremental session).
   double strength = 0.0;
   /// Instead of strength (when > 0): γ = mean degree / (reach² #V), the prior's screening length
   /// (sqrt(mean degree / γ) edges) reach × sqrt(#V) edges, about that fraction of the mesh's
@@ -50,6 +50,10 @@ struct PriorOptions {
   /// > 0: each vertex's likelihoods multiplied by min(1, 2 (1 − its leading harmonic value))^gate:
   /// the vertices the harmonic values are sure of pulled less (0: every vertex as its likelihoods say).
   double gate = 1.0;
+  /// > 0: a vertex is pulled only towards its this many leading labels of the harmonic values
+  /// (the others' likelihoods there 0: a part is not given to a far label it merely looks like);
+  /// 0: towards every label.
+  int leading = 3;
 };
 
 /// Kernel densities of the features at each label's samples: λ_q(v) = mean over label q's
