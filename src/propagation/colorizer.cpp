@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstring>
 #include <istream>
+#include <limits>
 #include <map>
 #include <ostream>
 #include <string>
@@ -38,6 +39,7 @@
 #include "polychrome/propagation/border_cost.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
+#include "polychrome/propagation/prior_propagation.h"
 #include "polychrome/propagation/valley_gates.h"
 #include "../numerics/geometric_dissection.h"
 
@@ -90,6 +92,83 @@ struct Colorizer::Impl {
   std::unique_ptr<LabelPropagator> first_propagator;
   std::vector<char> kept_components;
   std::vector<double> gate;  // empty: every penalty as Eq. 8
+
+  /// The random walker with prior models (prior_propagation.h) for the constraints, given their
+  /// harmonic values (the confident samples' source).
+  LabelProbabilities solve_with_prior(const Constraints& c, const LabelProbabilities& harmonic) {
+    const PriorOptions& o = options.prior;
+    const size_t nv = mesh.num_vertices();
+    const int K = c.num_labels();
+    const PropagationWeights& w = propagator->weights();
+    if (!w.symmetric || w.edge.size() != topo.edges.size())
+      throw InputError(kWhere, "options.prior", "needs symmetric (global) weights");
+    std::vector<std::vector<double>> features;
+    std::vector<double> bandwidths;
+    if (o.sdf_weight > 0 || o.curvature_weight > 0) {
+      const ShapeDiameterOptions& sd = options.shape_diameter;
+      std::vector<double> own;
+      const std::vector<double>* sdf = &cast_sdf;
+      if (sd.given && sd.given->size() == nv) sdf = sd.given.get();
+      else if (cast_sdf.size() != nv) {
+        own = polychrome::shape_diameter(mesh, topo, vertex_normals(mesh, topo), sd);
+        sdf = &own;
+      }
+      double floor = std::numeric_limits<double>::infinity();  // the smallest positive SDF stands in for 0
+      for (double x : *sdf)
+        if (x > 0) floor = std::min(floor, x);
+      if (!std::isfinite(floor)) floor = 1;
+      if (o.sdf_weight > 0) {
+        std::vector<double> f(nv);
+        for (size_t v = 0; v < nv; ++v) f[v] = std::log(std::max((*sdf)[v], floor));
+        features.push_back(std::move(f)), bandwidths.push_back(o.bandwidth / std::sqrt(o.sdf_weight));
+      }
+      if (o.curvature_weight > 0 && H.size() == nv) {
+        std::vector<double> f(nv);
+        for (size_t v = 0; v < nv; ++v) f[v] = std::clamp(H[v] * std::max((*sdf)[v], floor), -4.0, 4.0);
+        features.push_back(std::move(f)), bandwidths.push_back(o.bandwidth / std::sqrt(o.curvature_weight));
+      }
+    }
+    std::vector<std::vector<int>> samples(K);
+    for (size_t q = 0; q < c.vertices.size(); ++q) samples[c.labels[q]].push_back(c.vertices[q]);
+    if (o.confident > 0 && o.confident <= 1 && harmonic.p.size() == nv * size_t(K)) {
+      std::vector<char> stroke(nv, 0);
+      for (int v : c.vertices) stroke[v] = 1;
+      for (size_t v = 0; v < nv; ++v)
+        for (int k = 0; k < K; ++k)
+          if (!stroke[v] && harmonic.p[v * K + k] >= o.confident) samples[k].push_back(static_cast<int>(v));
+    }
+    std::vector<double> lambda = label_likelihoods(features, samples, bandwidths);
+    if (o.normalize)
+      for (size_t v = 0; v < nv; ++v) {
+        double mx = 0;
+        for (int k = 0; k < K; ++k) mx = std::max(mx, lambda[v * K + k]);
+        if (mx > 0)
+          for (int k = 0; k < K; ++k) lambda[v * K + k] /= mx;
+      }
+    if (o.gate > 0 && harmonic.p.size() == nv * size_t(K))
+      for (size_t v = 0; v < nv; ++v) {
+        double lead = 0;
+        for (int k = 0; k < K; ++k) lead = std::max(lead, harmonic.p[v * K + k]);
+        const double g = std::pow(std::clamp(2 * (1 - lead), 0.0, 1.0), o.gate);
+        for (int k = 0; k < K; ++k) lambda[v * K + k] *= g;
+      }
+    if (o.leading > 0 && o.leading < K && harmonic.p.size() == nv * size_t(K)) {
+      std::vector<int> order(K);
+      for (size_t v = 0; v < nv; ++v) {
+        for (int k = 0; k < K; ++k) order[k] = k;
+        const double* row = &harmonic.p[v * K];
+        std::partial_sort(order.begin(), order.begin() + o.leading, order.end(),
+                          [&](int a, int b) { return row[a] > row[b]; });
+        for (int i = o.leading; i < K; ++i) lambda[v * K + order[i]] = 0;
+      }
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    LabelProbabilities r = propagate_with_priors(topo, static_cast<int>(nv), w.edge, c.vertices, c.labels, K, lambda,
+                                                 o.reach > 0 ? 1.0 / (o.reach * o.reach * double(nv)) : o.strength,
+                                                 propagator->ordering());
+    r.factor_seconds = seconds_since(t0);
+    return r;
+  }
 
   void progress(const char* stage, double f) const {
     if (options.progress) options.progress(stage, f);
@@ -638,6 +717,12 @@ Coloring Colorizer::solve(const Constraints& constraints) {
   s.update_valley_gates(constraints, ids);
   s.last = {};  // the previous probabilities (#V × K doubles) freed before the new ones exist
   s.last = s.propagator->solve(constraints.vertices, constraints.labels, ids);
+  if (s.options.prior.strength > 0 || s.options.prior.reach > 0) {  // the random walker with prior models (prior_propagation.h)
+    // The leave-one-out of the corrections (below) still solves without the prior: it is an update
+    // of the plain factorization, and the prior's matrix depends on the strokes.
+    LabelProbabilities prior = s.solve_with_prior(constraints, s.last);
+    s.last = std::move(prior);
+  }
   // The propagated values read with distance compensation strength g: colors and labels, the
   // uncertain vertices' labels by the maximum spanning forest (bottleneck_labels.h), the face
   // labels snapped to the best border in the fuzzy band (label_refinement.h).

@@ -17,6 +17,7 @@
 #include "polychrome/propagation/label_propagation.h"
 #include "polychrome/propagation/label_refinement.h"
 #include "polychrome/propagation/minima_rule.h"
+#include "polychrome/propagation/prior_propagation.h"
 #include "polychrome/propagation/valley_gates.h"
 #include "polychrome/propagation/weights.h"
 
@@ -60,6 +61,10 @@ struct ColorizerOptions {
   /// whose face labels' borders cost least in the cut's crease metric is kept (border_cost.h);
   /// off (empty).
   BorderChoiceOptions border_choice;
+  /// The random walker with prior models (Grady 2005; prior_propagation.h): each vertex also
+  /// pulled towards the labels whose strokes' features (shape diameter, curvature) it shares;
+  /// off (strength 0). A new factorization per solve (the strokes shape the matrix).
+  PriorOptions prior;
   /// Face labels snapped to the best border inside the fuzzy band (label_refinement.h).
   RefinementOptions refinement;
   /// Full: valleys keep their penalties only where a first solve without penalties puts a
@@ -89,7 +94,7 @@ struct ColorizerOptions {
 /// spin, valleys and field. Both the preprocessing cache's key (preprocess_key) and the saved
 /// state's own check derive from it. Not in it, because a loaded state applies them again:
 /// method (a state serves both), weights, scale_from_unpenalized, penalty_strength,
-/// penalty_power, concavity, shape_diameter, minima, bottleneck, distance_compensation, border_choice, refinement (its part cues too), valley_gates, solver, prefactor,
+/// penalty_power, concavity, shape_diameter, minima, bottleneck, distance_compensation, border_choice, prior, refinement (its part cues too), valley_gates, solver, prefactor,
 /// lean_above_vertices, geometric_ordering_vertices, progress.
 uint64_t preprocess_options_hash(const ColorizerOptions& options);
 
