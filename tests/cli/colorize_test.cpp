@@ -37,6 +37,22 @@ struct Fixture {
   }
 };
 
+// A flat 10 x 2 plate of 20 x 4 cells, red strokes across x = 1 and blue across x = 9: nothing tells
+// the labels apart but the distance, so the border is the tie at x = 5 (vertex column 10 of 21).
+struct FlatPlate {
+  std::string dir = test::temp_dir(), mesh = dir + "/plate.off", scribbles = dir + "/s.json";
+  FlatPlate() {
+    write_mesh(mesh, test::height_field(20, 4, 10.0, 2.0, [](double, double) { return 0.0; }));
+    test::write_text(scribbles, R"({"format":"polychrome-scribbles","version":1,"strokes":[
+      {"color":"#ff0000","points":[{"position":[1,0.2,0]},{"position":[1,1.8,0]}]},
+      {"color":"#0000ff","points":[{"position":[9,0.2,0]},{"position":[9,1.8,0]}]}]})");
+  }
+  ~FlatPlate() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
 }  // namespace
 
 TEST(Cli, HelpListsSubcommandsAndExitsZero) {
@@ -327,11 +343,8 @@ TEST(Cli, CorrectionsKeepTheirPropagatedBordersInTheCut) {
 }
 
 TEST(Cli, BottleneckBandRunsAndRejectsOutOfRange) {
-  const std::string dir = test::temp_dir(), mesh = dir + "/plate.off", scribbles = dir + "/s.json";
-  write_mesh(mesh, test::height_field(20, 4, 10.0, 2.0, [](double, double) { return 0.0; }));
-  test::write_text(scribbles, R"({"format":"polychrome-scribbles","version":1,"strokes":[
-      {"color":"#ff0000","points":[{"position":[1,0.2,0]},{"position":[1,1.8,0]}]},
-      {"color":"#0000ff","points":[{"position":[9,0.2,0]},{"position":[9,1.8,0]}]}]})");
+  const FlatPlate plate;
+  const std::string &dir = plate.dir, &mesh = plate.mesh, &scribbles = plate.scribbles;
   const std::string base = test::binary() + " colorize -q --no-cache " + q(mesh) + " -s " + q(scribbles) + " -o " +
                            q(dir + "/o.ply") + " --vertex-labels " + q(dir + "/v.seg");
   std::string log;
@@ -344,8 +357,6 @@ TEST(Cli, BottleneckBandRunsAndRejectsOutOfRange) {
       EXPECT_EQ(labels[v], v % 21 < 10 ? 0 : 1) << "vertex " << v;
     }
   EXPECT_EQ(test::run(base + " --bottleneck-band 1.5", &log), 2);
-  std::error_code ec;
-  fs::remove_all(dir, ec);
 }
 
 // `--border-choice G[,G...]` reaches BorderChoiceOptions (propagation/border_cost): on the demo
@@ -376,11 +387,8 @@ TEST(Cli, PriorFlagsReachTheSolveAndRejectOutOfRange) {
   // On the flat plate no feature tells the labels apart (no ray hits: the shape diameter is
   // constant, the curvature 0), so the prior pulls every vertex towards both labels alike: the
   // colors move towards the mix (the file changes), the labels stay but for the tie at the middle.
-  const std::string dir = test::temp_dir(), mesh = dir + "/plate.off", scribbles = dir + "/s.json";
-  write_mesh(mesh, test::height_field(20, 4, 10.0, 2.0, [](double, double) { return 0.0; }));
-  test::write_text(scribbles, R"({"format":"polychrome-scribbles","version":1,"strokes":[
-      {"color":"#ff0000","points":[{"position":[1,0.2,0]},{"position":[1,1.8,0]}]},
-      {"color":"#0000ff","points":[{"position":[9,0.2,0]},{"position":[9,1.8,0]}]}]})");
+  const FlatPlate plate;
+  const std::string &dir = plate.dir, &mesh = plate.mesh, &scribbles = plate.scribbles;
   const std::string base = test::binary() + " colorize -q --no-cache " + q(mesh) + " -s " + q(scribbles) +
                            " --vertex-labels " + q(dir + "/v.seg");
   std::string log;
@@ -397,6 +405,4 @@ TEST(Cli, PriorFlagsReachTheSolveAndRejectOutOfRange) {
   EXPECT_NE(test::read_text(dir + "/with.ply"), test::read_text(dir + "/without.ply"));
   EXPECT_EQ(test::run(base + " -o " + q(dir + "/bad.ply") + " --prior 0.1 --prior-confident 1.5", &log), 2);
   EXPECT_EQ(test::run(base + " -o " + q(dir + "/bad.ply") + " --prior -1", &log), 2);
-  std::error_code ec;
-  fs::remove_all(dir, ec);
 }
