@@ -6,6 +6,7 @@
 #include <string>
 
 #include "polychrome/error.h"
+#include "../core/union_find.h"
 
 namespace polychrome {
 
@@ -28,10 +29,7 @@ std::vector<int> stroke_groups(int num_vertices, const Topology& topo, const Con
   std::vector<int> label_of(nv, -1), parent(nv);
   for (size_t i = 0; i < constraints.vertices.size(); ++i) label_of[constraints.vertices[i]] = constraints.labels[i];
   for (int v = 0; v < nv; ++v) parent[v] = v;
-  auto root = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  auto root = [&](int v) { return find_root(parent, v); };
   auto join = [&](int u, int w) {
     if (label_of[u] >= 0 && label_of[u] == label_of[w]) parent[root(u)] = root(w);
   };
@@ -88,10 +86,7 @@ std::vector<char> correction_strokes(const Topology& topo, const Constraints& co
   if (options.shared_region) {
     std::vector<int> region(nv);
     for (int v = 0; v < nv; ++v) region[v] = v;
-    auto root = [&](int v) {
-      while (region[v] != v) v = region[v] = region[region[v]];
-      return v;
-    };
+    auto root = [&](int v) { return find_root(region, v); };
     for (const auto& e : topo.edges)
       if (lead[e[0]] >= 0 && lead[e[0]] == lead[e[1]]) region[root(e[0])] = root(e[1]);
     for (int v = 0; v < nv; ++v) region_of[v] = lead[v] >= 0 ? root(v) : -1;

@@ -23,6 +23,7 @@
 #include <Eigen/Geometry>
 
 #include "polychrome/error.h"
+#include "polychrome/propagation/border_cost.h"
 
 namespace polychrome {
 
@@ -153,10 +154,7 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
         0.5 * (mesh.positions[x[1]] - mesh.positions[x[0]]).cross(mesh.positions[x[2]] - mesh.positions[x[0]]).norm();
   }
   // Dual edges (face pairs across a manifold mesh edge) with their cut costs.
-  const std::vector<double> d = concavity_distances(mesh, topo, options.crease);
-  double mean_d = 0;
-  for (double x : d) mean_d += x;
-  mean_d = d.empty() ? 0 : mean_d / static_cast<double>(d.size());
+  const std::vector<double> crease = crease_cut_costs(mesh, topo, options.crease);  // border_cost.h
   const size_t ne = topo.edges.size();
   std::vector<int> dual_f(ne, -1), dual_g(ne, -1);
   std::vector<double> dual_cost(ne, 0.0);
@@ -166,9 +164,7 @@ std::vector<int> refine_face_labels(const Mesh& mesh, const Topology& topo, cons
       const int f = mesh.triangle_face[topo.edge_triangles[topo.edge_triangle_offset[e]]];
       const int g = mesh.triangle_face[topo.edge_triangles[topo.edge_triangle_offset[e] + 1]];
       if (f == g) continue;
-      const double len = (mesh.positions[topo.edges[e][0]] - mesh.positions[topo.edges[e][1]]).norm();
-      const double crease = mean_d > 0 ? std::exp(-options.crease.strength * d[e] / mean_d) : 1.0;
-      dual_f[e] = f, dual_g[e] = g, dual_cost[e] = len * crease * (cut_factors.empty() ? 1.0 : cut_factors[e]);
+      dual_f[e] = f, dual_g[e] = g, dual_cost[e] = crease[e] * (cut_factors.empty() ? 1.0 : cut_factors[e]);
     }
   });
   // Per face, its dual edges (in edge order): neighbour and cost.

@@ -31,6 +31,11 @@ struct BorderChoiceOptions {
   }();
 };
 
+/// The metric per mesh edge: |e| · exp(−crease.strength · d_e / mean d) for an edge between two
+/// triangles of different faces, 0 for any other (boundary, non-manifold, inside one polygon). The
+/// border cut (label_refinement.cpp) cuts across edges at these costs; border_crease_cost sums them.
+std::vector<double> crease_cut_costs(const Mesh& mesh, const Topology& topo, const ConcavityOptions& crease);
+
 /// The cost above for `face_labels` (#F, one per mesh face; faces of mesh.triangle_face). Edges
 /// with other than two triangles, or between two triangles of one face, count nothing. 0 for a
 /// mesh without area. Throws InputError when the labels are not one per face.
