@@ -653,22 +653,31 @@ struct LabelPropagator::Impl {
     while (cache.size() > kCachedResults || (cache.size() > 1 && cache.size() * bytes > kCacheBytes)) cache.pop_back();
   }
 
+  /// The rows of a constraint set: col_of (#V: the label a vertex is fixed to, −1 free) and
+  /// identity (#V: fixed, or in a component without any scribble: such components are excluded,
+  /// uncolored in `out`, whose num_labels, colored and uncolored are set here).
+  void constraint_rows(const std::vector<int>& vertices, const std::vector<int>& labels, int K,
+                       std::vector<int>* col_of, std::vector<char>* identity, LabelProbabilities* out) const {
+    out->num_labels = K;
+    col_of->assign(n, -1);
+    for (size_t q = 0; q < vertices.size(); ++q) (*col_of)[vertices[q]] = labels[q];
+    std::vector<char> has_scribble(num_components, 0);
+    for (int v : vertices) has_scribble[component[v]] = 1;
+    identity->assign(n, 0);
+    out->colored.assign(n, 1);
+    for (int v = 0; v < n; ++v) {
+      if (!has_scribble[component[v]]) (*identity)[v] = 1, out->colored[v] = 0, ++out->uncolored;
+      if ((*col_of)[v] >= 0) (*identity)[v] = 1;
+    }
+  }
+
   LabelProbabilities solve_symmetric(const std::vector<int>& vertices, const std::vector<int>& labels,
                                      const std::vector<int>& ids) {
     const int K = static_cast<int>(ids.size());
     LabelProbabilities out;
-    out.num_labels = K;
-    std::vector<int> col_of(n, -1);
-    for (size_t q = 0; q < vertices.size(); ++q) col_of[vertices[q]] = labels[q];
-    // Components without any scribble are excluded: identity rows, uncolored.
-    std::vector<char> has_scribble(num_components, 0);
-    for (int v : vertices) has_scribble[component[v]] = 1;
-    std::vector<char> identity(n, 0);
-    out.colored.assign(n, 1);
-    for (int v = 0; v < n; ++v) {
-      if (!has_scribble[component[v]]) identity[v] = 1, out.colored[v] = 0, ++out.uncolored;
-      if (col_of[v] >= 0) identity[v] = 1;
-    }
+    std::vector<int> col_of;
+    std::vector<char> identity;
+    constraint_rows(vertices, labels, K, &col_of, &identity, &out);
     auto t0 = std::chrono::steady_clock::now();
     std::vector<double> X;
     bool done = false;
@@ -979,17 +988,9 @@ bool LabelPropagator::solve_update(const std::vector<int>& vertices, const std::
     return false;
   // As solve_symmetric, without touching the base, `pending` or the cache.
   LabelProbabilities r;
-  r.num_labels = K;
-  std::vector<int> col_of(s.n, -1);
-  for (size_t q = 0; q < sv.size(); ++q) col_of[sv[q]] = sl[q];
-  std::vector<char> has_scribble(s.num_components, 0);
-  for (int v : sv) has_scribble[s.component[v]] = 1;
-  std::vector<char> identity(s.n, 0);
-  r.colored.assign(s.n, 1);
-  for (int v = 0; v < s.n; ++v) {
-    if (!has_scribble[s.component[v]]) identity[v] = 1, r.colored[v] = 0, ++r.uncolored;
-    if (col_of[v] >= 0) identity[v] = 1;
-  }
+  std::vector<int> col_of;
+  std::vector<char> identity;
+  s.constraint_rows(sv, sl, K, &col_of, &identity, &r);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<double> X;
   if (!s.solve_from_base(col_of, label_ids, identity, &X, &r.changed_rows)) return false;
